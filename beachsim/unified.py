@@ -109,29 +109,8 @@ def _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
 
 
 @_jit
-def pair_step(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme):
-    """One step of two pebbles abrading each other (each the other's abrader).
-
-    Parameters
-    ----------
-    u1, u2, u3, v1, v2, v3 : float
-        Sorted half-axes of the two pebbles, mm.
-    dt : float
-        Time step (time units).
-    nu_s, nu_r : float
-        Sliding and rolling friction coefficients, mm per unit time.
-    law : int
-        Friction law code (``beachsim.friction.FRICTION_LAWS``).
-    scheme : int
-        0 explicit Euler (the paper's recursion), 1 classical RK4.
-
-    Returns
-    -------
-    tuple
-        New sorted half-axes ``(u1, u2, u3, v1, v2, v3)``; may contain values
-        <= 0 if ``dt`` is too large (callers check with :func:`step_ok`).
-    """
-    k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+def _pair_step_k(u1, u2, u3, v1, v2, v3, k, dt, nu_s, nu_r, law, scheme):
+    """One step from the state with its already-evaluated rates ``k``."""
     if scheme == 0:
         n = (u1 + dt * k[0], u2 + dt * k[1], u3 + dt * k[2],
              v1 + dt * k[3], v2 + dt * k[4], v3 + dt * k[5])
@@ -156,37 +135,78 @@ def pair_step(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme):
 
 
 @_jit
-def pair_time_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
-    """Largest relative rate of either pebble, 1 / time unit (see ``max_relative_rate``)."""
+def pair_step(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme):
+    """One step of two pebbles abrading each other (each the other's abrader).
+
+    Parameters
+    ----------
+    u1, u2, u3, v1, v2, v3 : float
+        Sorted half-axes of the two pebbles, mm.
+    dt : float
+        Time step (time units).
+    nu_s, nu_r : float
+        Sliding and rolling friction coefficients, mm per unit time.
+    law : int
+        Friction law code (``beachsim.friction.FRICTION_LAWS``).
+    scheme : int
+        0 explicit Euler (the paper's recursion, applied to the half-axes),
+        1 classical RK4.
+
+    Returns
+    -------
+    tuple
+        New sorted half-axes ``(u1, u2, u3, v1, v2, v3)``; may contain values
+        <= 0 if ``dt`` is too large (callers check with :func:`step_ok`, or use
+        :func:`pair_step_substepped`).
+    """
     k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+    return _pair_step_k(u1, u2, u3, v1, v2, v3, k, dt, nu_s, nu_r, law, scheme)
+
+
+@_jit
+def _rate_of(u1, u2, u3, v1, v2, v3, k):
     return max(max_relative_rate(u1, u2, u3, k[0], k[1], k[2]),
                max_relative_rate(v1, v2, v3, k[3], k[4], k[5]))
+
+
+@_jit
+def pair_time_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
+    """Largest relative rate ``|du_i|/u_i`` of either pebble, 1 / time unit."""
+    k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+    return _rate_of(u1, u2, u3, v1, v2, v3, k)
 
 
 @_jit
 def pair_step_substepped(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme, max_rel, max_sub, sand):
     """Advance a pair by ``dt``, splitting it so no half-axis changes by more than ``max_rel``.
 
-    The number of equal sub-steps is ``ceil(dt * rate / max_rel)`` with the
-    rate of :func:`pair_time_scale` re-evaluated before every sub-step (rates
-    grow as the pebbles shrink). Returns the new half-axes, the number of
-    sub-steps used and a status: ``OK``, or ``STEP_TOO_LARGE`` when more than
-    ``max_sub`` sub-steps would be needed (the pebbles are then left as they
-    were at the last completed sub-step), or ``VANISHED`` as soon as either
-    pebble's smallest half-axis is below ``sand`` mm (the rest of ``dt`` is
-    not taken: a vanished pebble is sand and stops abrading).
+    Sub-step lengths are ``min(remaining, max_rel / rate)`` with the rate of
+    :func:`pair_time_scale` re-evaluated before every sub-step (rates grow as
+    pebbles shrink); the rates used for the size of a sub-step are also its
+    first stage, so an un-split Euler step costs one evaluation.
+
+    Returns
+    -------
+    tuple
+        ``(u1, u2, u3, v1, v2, v3, n_sub, status)``: new sorted half-axes, the
+        number of sub-steps taken and ``OK``; ``STEP_TOO_LARGE`` when more than
+        ``max_sub`` sub-steps would be needed (the state of the last completed
+        sub-step is returned); ``VANISHED`` as soon as either pebble's smallest
+        half-axis is below ``sand`` mm (the rest of ``dt`` is not taken: a
+        vanished pebble is sand and stops abrading).
     """
     t = 0.0
     n_sub = 0
     while t < dt:
-        rate = pair_time_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+        k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+        rate = _rate_of(u1, u2, u3, v1, v2, v3, k)
         remaining = dt - t
         h = remaining
         if rate * h > max_rel:
             h = max_rel / rate
-        if h <= remaining * 1e-12 or n_sub >= max_sub:
+        if n_sub >= max_sub or h <= remaining * 1e-12:
             return u1, u2, u3, v1, v2, v3, n_sub, STEP_TOO_LARGE
-        u1, u2, u3, v1, v2, v3 = pair_step(u1, u2, u3, v1, v2, v3, h, nu_s, nu_r, law, scheme)
+        u1, u2, u3, v1, v2, v3 = _pair_step_k(u1, u2, u3, v1, v2, v3, k, h, nu_s, nu_r, law, scheme)
         n_sub += 1
         if u1 < sand or v1 < sand:
             return u1, u2, u3, v1, v2, v3, n_sub, VANISHED
