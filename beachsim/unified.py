@@ -204,7 +204,7 @@ def pair_step_substepped(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme, ma
         h = remaining
         if rate * h > max_rel:
             h = max_rel / rate
-        if n_sub >= max_sub or h <= remaining * 1e-12:
+        if n_sub >= max_sub:
             return u1, u2, u3, v1, v2, v3, n_sub, STEP_TOO_LARGE
         u1, u2, u3, v1, v2, v3 = _pair_step_k(u1, u2, u3, v1, v2, v3, k, h, nu_s, nu_r, law, scheme)
         n_sub += 1
