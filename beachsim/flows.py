@@ -204,3 +204,35 @@ two_body.__doc__ = """Two-body flow (eqs yf_box3D, zf_box3D): pebbles ``y0`` and
     ----------
     y0, z0 : (y1, y2, y3)
         Initial pebbles: ratios 0 < y1 <= y2 <= 1 and size y3 > 0 (mm).""" + _DOC_COMMON
+
+
+def turning_points(ds: xr.Dataset, var: str = "y1") -> np.ndarray:
+    """Indices of the recorded times where ``ds[var]`` changes direction (interior extrema)."""
+    d = np.diff(np.asarray(ds[var], dtype=float))
+    s = np.sign(d)
+    nz = np.flatnonzero(s != 0)
+    flips = nz[1:][s[nz[1:]] != s[nz[:-1]]]
+    return flips
+
+
+def trajectory_type(ds: xr.Dataset, sphere_tol: float = 1e-3) -> str:
+    """Classify a steady-state trajectory in the (y1, y2) plane (section 2.1).
+
+    Returns
+    -------
+    str
+        ``"Type I"`` (O -> S: y1 and y2 never decrease and the end is within
+        ``sphere_tol`` of S), ``"Type II"`` (S -> S: at least one of y1, y2 first
+        decreases, each has at most one extremum, and the end is at S) or
+        ``"other"``.
+    """
+    end_at_s = 1.0 - float(ds.y1[-1]) < sphere_tol
+    n1, n2 = len(turning_points(ds, "y1")), len(turning_points(ds, "y2"))
+    first_down = any(float(ds[v][1] - ds[v][0]) < 0 for v in ("y1", "y2"))
+    if not end_at_s or n1 > 1 or n2 > 1:
+        return "other"
+    if n1 == 0 and n2 == 0 and not first_down:
+        return "Type I"
+    if first_down:
+        return "Type II"
+    return "other"
