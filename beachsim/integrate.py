@@ -200,8 +200,11 @@ def adaptive_integrate(mode, state0, b0, c0, nu_s, nu_r, law, method, t_end, *,
     events = [vanish_y, sphere, overtake_12, overtake_23]
     if mode == 2:
         events.append(vanish_z)
-    sol = solve_ivp(fun, (0.0, float(t_end)), np.asarray(state0, dtype=float), method=method,
-                    rtol=rtol, atol=atol, events=events, t_eval=t_eval, max_step=max_step)
+    # a trial stage beyond a vanishing axis can give NaN; the solver rejects that step
+    # and shrinks it, so the warning is noise (accepted states are checked finite later)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sol = solve_ivp(fun, (0.0, float(t_end)), np.asarray(state0, dtype=float), method=method,
+                        rtol=rtol, atol=atol, events=events, t_eval=t_eval, max_step=max_step)
     if sol.status == -1:
         raise RuntimeError(f"solve_ivp({method}) failed: {sol.message}")
     times = sol.t

@@ -180,12 +180,17 @@ def test_critical_friction_is_positive_and_makes_a_fixed_point(p, law):
     assert max(abs(g[0]), abs(g[1])) < 1e-9 * (1 + nu_s + nu_r)
 
 
-def _distance_after(law, start, shape_time=6.0):
+def _end_state(law, start):
     nu_s, nu_r = flows.critical_friction(0.5, 0.8, law)
-    # self-dual: dy3/dt is size-independent, so shape time tau = int dt / y3 = -ln(y3/y3_0)/rate;
-    # integrate long enough in tau by starting large (y3 = 1e4)
-    ds = flows.self_dual((*start, 1e4), nu_s=nu_s, nu_r=nu_r, t_end=1e4 * (1 - math.exp(-shape_time / 10)))
-    return math.hypot(float(ds.y1[-1]) - 0.5, float(ds.y2[-1]) - 0.8)
+    # shape time tau = int dt / y3 grows like ln(y3(0) / y3) / F3 (F3 ~ 5-10 here):
+    # a large start (1e4 mm) down to the sand size gives tau ~ 2, many e-folds of the flow
+    ds = flows.self_dual((*start, 1e4), nu_s=nu_s, nu_r=nu_r, law=law)
+    return float(ds.y1[-1]), float(ds.y2[-1])
+
+
+def _distance_after(law, start):
+    y1, y2 = _end_state(law, start)
+    return math.hypot(y1 - 0.5, y2 - 0.8)
 
 
 def test_fixed_points_at_05_08_and_their_types():
@@ -199,7 +204,11 @@ def test_fixed_points_at_05_08_and_their_types():
     # dynamics agree with the linear classification: nearby starts converge / leave
     for start in ((0.45, 0.75), (0.55, 0.85), (0.45, 0.85)):
         assert _distance_after("friction10", start) < 1e-3
-    assert max(_distance_after("friction_multi", s) for s in ((0.45, 0.75), (0.55, 0.85))) > 0.05
+    # saddle: its stable manifold is nearly vertical (eigenvector ~ (0.2, 1)); starts to
+    # its left flatten (y1 -> 0), starts to its right go to the sphere (Fig 5b). From 0.03
+    # off the saddle, tau ~ 1.8 at the unstable rate 1.33 carries them > 0.2 away, each side.
+    assert _end_state("friction_multi", (0.47, 0.78))[0] < 0.3
+    assert _end_state("friction_multi", (0.53, 0.82))[0] > 0.7
 
 
 @pytest.mark.parametrize("target", [(0.3, 0.5), (0.7, 0.9), (0.2, 0.9)])
