@@ -64,7 +64,7 @@ def test_vanish_event_stops_at_sand_size():
     assert ds.attrs["status"] == "vanished"
     assert float(ds.u1[-1]) == pytest.approx(0.01, rel=1e-6)
     assert float(ds.u1[-2]) > 0.01
-    ds = flows.steady_state((0.5, 0.7, 1.0), (1.0, 1.0, 0.5), sand_size=0.03, method="rk4", dt=5e-5)
+    ds = flows.steady_state((0.5, 0.7, 1.0), (1.0, 1.0, 0.5), sand_size=0.03, method="rk4", dt=1e-5)
     assert ds.attrs["status"] == "vanished" and float(ds.u1[-1]) < 0.03 <= float(ds.u1[-2])
 
 
