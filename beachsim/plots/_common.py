@@ -1,0 +1,98 @@
+"""Small helpers shared by the plot modules: labels, bin edges, time selection, zones."""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+
+
+def var_label(da: xr.DataArray, fallback: str | None = None) -> str:
+    """``long_name (units)`` of a variable, for axis and colour-bar labels."""
+    name = da.attrs.get("long_name", fallback or da.name or "")
+    units = da.attrs.get("units")
+    return f"{name} ({units})" if units not in (None, "", "1") else str(name)
+
+
+def require(ds: xr.Dataset, names: Sequence[str], what: str) -> None:
+    """ValueError naming the missing variables when a plot cannot be drawn from ``ds``."""
+    missing = [n for n in names if n not in ds.variables]
+    if missing:
+        have = ", ".join(sorted(str(v) for v in ds.data_vars)) or "none"
+        raise ValueError(f"{what} needs the variable(s) {missing} in the dataset; it has: {have}")
+
+
+def edges(ds: xr.Dataset, dim: str, *, log: bool = False) -> np.ndarray:
+    """Cell edges along ``dim``: from its CF ``bounds`` variable when present, else inferred.
+
+    Inferred edges are mid-points between centres (geometric mid-points when
+    ``log``), extrapolated by half a cell at both ends.
+    """
+    c = ds[dim]
+    bname = c.attrs.get("bounds", f"{dim}_bounds")
+    if bname in ds.variables and ds[bname].ndim == 2:
+        b = np.asarray(ds[bname].values, dtype=float)
+        return np.concatenate([b[:, 0], b[-1:, 1]])
+    v = np.asarray(c.values, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] * 0.5, v[0] * 1.5]) if log else np.array([v[0] - 0.5, v[0] + 0.5])
+    w = np.log(v) if log else v
+    mid = 0.5 * (w[1:] + w[:-1])
+    e = np.concatenate([[w[0] - (mid[0] - w[0])], mid, [w[-1] + (w[-1] - mid[-1])]])
+    return np.exp(e) if log else e
+
+
+def time_index(ds: xr.Dataset, time: int | float) -> int:
+    """Index of an output time: an ``int`` is a position (negative from the end), a ``float`` a time value."""
+    n = ds.sizes["time"]
+    if isinstance(time, (int, np.integer)):
+        if not -n <= time < n:
+            raise ValueError(f"time index must be in [{-n}, {n - 1}]; got {time}")
+        return int(time) % n
+    t = np.asarray(ds.time.values, dtype=float)
+    return int(np.argmin(np.abs(t - float(time))))
+
+
+def time_label(ds: xr.Dataset, i: int) -> str:
+    units = ds.time.attrs.get("units", "")
+    return f"t = {float(ds.time.values[i]):.4g}" + (f" {units}" if units not in ("", "1") else "")
+
+
+def zone_edges(ds: xr.Dataset, zones: int | Sequence[float] = 3) -> np.ndarray:
+    """Cross-shore zone edges in metres: ``zones`` equal-width zones, or explicit edges."""
+    xe = edges(ds, "x")
+    if isinstance(zones, (int, np.integer)):
+        if zones < 1:
+            raise ValueError(f"zones must be >= 1 or a sequence of x edges; got {zones}")
+        return np.linspace(xe[0], xe[-1], int(zones) + 1)
+    z = np.asarray(zones, dtype=float)
+    if z.ndim != 1 or z.size < 2 or np.any(np.diff(z) <= 0):
+        raise ValueError(f"zones must be increasing x edges (m), at least two; got {zones!r}")
+    return z
+
+
+def zone_names(n: int) -> list[str]:
+    if n == 1:
+        return ["whole beach"]
+    if n == 3:
+        return ["lower (seaward)", "middle", "upper (landward)"]
+    return [f"zone {k + 1}" + (" (seaward)" if k == 0 else " (landward)" if k == n - 1 else "") for k in range(n)]
+
+
+def zone_masks(ds: xr.Dataset, zones: int | Sequence[float] = 3) -> list[tuple[str, np.ndarray]]:
+    """``(title, mask over x)`` per zone; a cell belongs to the zone holding its centre."""
+    ze = zone_edges(ds, zones)
+    x = np.asarray(ds.x.values, dtype=float)
+    names = zone_names(len(ze) - 1)
+    out = []
+    for k in range(len(ze) - 1):
+        hi = x <= ze[k + 1] if k == len(ze) - 2 else x < ze[k + 1]
+        out.append((f"{names[k]}: x in [{ze[k]:.4g}, {ze[k + 1]:.4g}] m", (x >= ze[k]) & hi))
+    return out
+
+
+def count_weighted_mean(ds: xr.Dataset, var: str) -> xr.DataArray:
+    """Domain mean of a per-cell mean over time, weighted by the cell's pebble count."""
+    w = ds["count"].fillna(0)
+    tot = w.sum("x")
+    return (ds[var].fillna(0) * w).sum("x") / tot.where(tot > 0)
