@@ -53,6 +53,8 @@ def test_loitering_sizes_at_sphere(b, c):
     for i, (yi, yj) in enumerate(((y1, y2), (y2, y1))):
         fe, fm, fg = yi - 1, (1 - yi ** 2) / (2 * yi), (1 - yi ** 3) / (yi * yj ** 2)
         roots = np.roots([fe, 2 * b * fm, c * fg])
+        if c > 0:  # "two out of four roots strictly positive, two strictly negative"
+            assert (roots > 0).sum() == 1 and (roots < 0).sum() == 1
         pos = roots[roots > 0].max()
         assert pos == pytest.approx(expect, rel=1e-4)  # O(eps) distance from S
         assert loitering_sizes(y1, y2, b, c)[i] == pytest.approx(pos, rel=1e-9)
@@ -225,3 +227,26 @@ def test_classify_rejects_non_fixed_points():
         flows.critical_friction(0.5, 1.0)
     with pytest.raises(ValueError, match="law"):
         flows.critical_friction(0.5, 0.8, law="friction11")
+
+
+def test_small_friction_suffices_near_the_sphere():
+    """Section 4.3: arbitrarily small friction stabilises shapes near S (friction10).
+
+    The critical coefficients vanish linearly with the distance to S; for the
+    alternative law (friction_multi) they tend to O(1) values instead.
+    """
+    prev = None
+    for eps in (1e-1, 1e-2, 1e-3):
+        nu_s, nu_r = flows.critical_friction(1 - eps, 1 - eps / 2, "friction10")
+        assert 0 < nu_s < 3 * eps and 0 < nu_r < 3 * eps
+        assert flows.classify_fixed_point(1 - eps, 1 - eps / 2, nu_s, nu_r).startswith("stable")
+        if prev is not None:
+            assert nu_s / prev == pytest.approx(eps / (10 * eps), rel=0.15)
+        prev = nu_s
+    assert min(flows.critical_friction(1 - 1e-3, 1 - 5e-4, "friction_multi")) > 1.0
+
+
+def test_chalk_experiment_coefficients():
+    """Section 3.3: plastic balls of radius 0.9 mm give b = 0.9 mm, c = 0.81 mm^2."""
+    b, c = abrader_coefficients(1.0, 1.0, 0.9)
+    assert b == pytest.approx(0.9, rel=1e-15) and c == pytest.approx(0.81, rel=1e-15)
