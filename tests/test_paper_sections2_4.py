@@ -139,7 +139,13 @@ def test_type_II_turns_at_the_loitering_surface():
 
 @given(interior)
 def test_self_dual_collisional_flow_moves_towards_sphere(p):
-    """eq (selfdual_monoton): both ratios increase everywhere in the interior."""
+    """eq (selfdual_monoton): both ratios increase everywhere in the interior.
+
+    Proof: G_i = (1 - y_i)(-1 + 2 f^b m_i + f^c g_i) with f^b = (y1 + y2 + 1)/3,
+    m_i = (1 + y_i)/(2 y_i). For i = 1: 2 f^b m_1 >= (2 y1 + 1)(1 + y1)/(3 y1)
+    = (2 y1^2 + 3 y1 + 1)/(3 y1) > 1; for i = 2: (y1 + y2 + 1)(1 + y2)/(3 y2) > (y2 + 1)^2/(3 y2) >= 4/3.
+    With f^c g_i > 0 the bracket is positive, and 1 - y_i > 0 in the interior.
+    """
     g1, g2 = self_dual_field(*p)
     assert g1 > 0 and g2 > 0
 
