@@ -105,7 +105,7 @@ def fixed_step_integrate(mode, state0, b0, c0, nu_s, nu_r, law, scheme, dt, t_en
     states[0] = s
     n_rec = 1
     n_relabel = 0
-    t_sphere = np.nan
+    t_sphere = 0.0 if 1.0 - s[0] / s[2] < sphere_tol else np.nan
     status = ST_T_END
     fail_rate = 0.0
     evolve_z = mode == 2
@@ -169,7 +169,10 @@ def adaptive_integrate(mode, state0, b0, c0, nu_s, nu_r, law, method, t_end, *,
     """Integrate with ``scipy.integrate.solve_ivp`` and the compiled right-hand side.
 
     Returns the same tuple as :func:`fixed_step_integrate` (``fail_rate`` is 0)
-    plus the solver's number of right-hand-side evaluations.
+    plus the solver's number of right-hand-side evaluations. When the solver stops because the
+    step falls below the time resolution at an extinction (remaining lifetime below 1e-9 of
+    ``t``), the pebble is reported as vanished at that state (its smallest axis may then still
+    be above ``sand``).
     """
     from scipy.integrate import solve_ivp
 
@@ -205,10 +208,20 @@ def adaptive_integrate(mode, state0, b0, c0, nu_s, nu_r, law, method, t_end, *,
     with np.errstate(invalid="ignore", divide="ignore"):
         sol = solve_ivp(fun, (0.0, float(t_end)), np.asarray(state0, dtype=float), method=method,
                         rtol=rtol, atol=atol, events=events, t_eval=t_eval, max_step=max_step)
-    if sol.status == -1:
-        raise RuntimeError(f"solve_ivp({method}) failed: {sol.message}")
     times = sol.t
     states = sol.y.T.copy()
+    underflow = False
+    if sol.status == -1:
+        # Near extinction the remaining lifetime u/|du| ~ u^3/c can drop below the spacing
+        # of double-precision times: the pebble is gone within the time resolution.
+        last = states[-1]
+        k = flow_rhs_array(int(mode), last, *args[1:])
+        rate = max(max_relative_rate(last[0], last[1], last[2], k[0], k[1], k[2]),
+                   max_relative_rate(last[3], last[4], last[5], k[3], k[4], k[5]))
+        if 1.0 / rate < 1e-9 * max(times[-1], 1.0):
+            underflow = True
+        else:
+            raise RuntimeError(f"solve_ivp({method}) failed at t={times[-1]:.6g}: {sol.message}")
     # append terminal event states that t_eval may have skipped
     ev_t = [te for te in sol.t_events]
     status = ST_T_END
@@ -219,9 +232,13 @@ def adaptive_integrate(mode, state0, b0, c0, nu_s, nu_r, law, method, t_end, *,
             if times[-1] < ev_t[i][0]:
                 times = np.append(times, ev_t[i][0])
                 states = np.vstack([states, sol.y_events[i][0]])
+    if underflow:
+        status = ST_VANISHED
     if stop_at_sphere and len(ev_t[1]) and status == ST_T_END:
         status = ST_SPHERE
     t_sphere = float(ev_t[1][0]) if len(ev_t[1]) else np.nan
+    if sphere(0.0, np.asarray(state0, dtype=float)) < 0:
+        t_sphere = 0.0
     n_relabel = len(ev_t[2]) + len(ev_t[3])
     # relabel: sort each box at the recorded times
     states[:, :3] = np.sort(states[:, :3], axis=1)
