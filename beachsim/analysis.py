@@ -16,8 +16,11 @@ import numba
 import numpy as np
 
 from beachsim._validate import check_choice, check_positive, check_ratios
-from beachsim.box import abrader_coefficients_kernel, collisional_rates_y, components, reduced_components
+from beachsim.box import (
+    abrader_coefficients_kernel, collisional_rates_y, components, reduced_components, y_rates_from_u_rates,
+)
 from beachsim.friction import friction_directions_y, law_code
+from beachsim.unified import unified_rates_any
 
 _jit = numba.njit(cache=True)
 
@@ -35,6 +38,40 @@ def _ufunc(kernel, nin, nout):
         return tuple(np.asarray(o, dtype=float)[()] for o in out)
 
     return call
+
+
+# ---------------------------------------------------------------- the flow itself
+@_jit
+def _unified_y_kernel(y1, y2, y3, z1, z2, z3, nu_s, nu_r, law):
+    b, c = abrader_coefficients_kernel(z1, z2, z3)
+    u1, u2, u3 = y1 * y3, y2 * y3, y3
+    d1, d2, d3 = unified_rates_any(u1, u2, u3, b, c, nu_s, nu_r, law)
+    return y_rates_from_u_rates(u1, u2, u3, d1, d2, d3)
+
+
+def unified_rates(y, z, nu_s=0.0, nu_r=0.0, law="friction10"):
+    """The unified flow F^u(y, z) in the paper's variables, eq (yf_box3D), vectorised.
+
+    Parameters
+    ----------
+    y, z : sequence of three array_like
+        ``(y1, y2, y3)`` of the pebble and ``(z1, z2, z3)`` of its abrader (ratios, size in mm).
+    nu_s, nu_r : float
+        Friction coefficients, mm per unit time.
+    law : str
+        Friction law name.
+
+    Returns
+    -------
+    (dy1, dy2, dy3) : arrays
+        Rates per unit time (``dy3`` in mm per unit time).
+    """
+    code = law_code(law)
+    check_ratios(y[0], y[1], ("y1", "y2"))
+    check_ratios(z[0], z[1], ("z1", "z2"))
+    check_positive(y[2], "y3")
+    check_positive(z[2], "z3")
+    return _ufunc(lambda *a: _unified_y_kernel(*a, nu_s, nu_r, code), 6, 3)(*y, *z)
 
 
 # ---------------------------------------------------------------- loitering

@@ -18,7 +18,7 @@ from beachsim._validate import check_box, check_choice, check_in_range, check_po
 from beachsim.analysis import (  # noqa: F401  (re-exported public API)
     bracketing_collisional, bracketing_friction, classify_fixed_point, component_slopes,
     critical_friction, friction_slopes, loitering_sizes, paper_attractivity_criterion,
-    self_dual_field, self_dual_slope, sphere_attractive, sphere_loitering_size,
+    self_dual_field, self_dual_slope, sphere_attractive, sphere_loitering_size, unified_rates,
 )
 from beachsim.friction import law_code
 from beachsim.integrate import (

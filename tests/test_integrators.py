@@ -126,3 +126,24 @@ def test_bad_arguments_raise_value_error_naming_them(kw, word):
     args.update(kw)
     with pytest.raises(ValueError, match=word):
         flows.self_dual(args.pop("y0"), **args)
+
+
+def test_output_interval_does_not_change_the_solution():
+    """Recording every step or every 7th gives the same states at the shared times."""
+    a = flows.self_dual((0.3, 0.6, 1.0), method="rk4", dt=1e-3, t_end=0.05, record_every=1)
+    b = flows.self_dual((0.3, 0.6, 1.0), method="rk4", dt=1e-3, t_end=0.05, record_every=7)
+    assert float(b.time[-1]) == pytest.approx(0.05, abs=1e-15)  # lands exactly on t_end
+    common = a.sel(time=b.time.values[:-1], method="nearest")
+    np.testing.assert_array_equal(common.y1.values, b.y1.values[:-1])
+    assert float(a.y1[-1]) == float(b.y1[-1])
+
+
+def test_vectorised_unified_rates_match_the_integrator_rhs():
+    y1 = np.array([0.3, 0.5, 0.9])
+    y2 = np.array([0.6, 0.8, 0.95])
+    d = flows.unified_rates((y1, y2, 2.0), (0.5, 0.7, 1.0), nu_s=0.2, nu_r=0.3)
+    for i in range(3):
+        ds = flows.steady_state((y1[i], y2[i], 2.0), (0.5, 0.7, 1.0), nu_s=0.2, nu_r=0.3,
+                                method="euler", dt=1e-9, t_end=1e-9)
+        assert float(ds.y1[-1] - ds.y1[0]) / 1e-9 == pytest.approx(d[0][i], rel=1e-5)
+        assert float(ds.y3[-1] - ds.y3[0]) / 1e-9 == pytest.approx(d[2][i], rel=1e-5)
