@@ -227,11 +227,12 @@ def _validate(raw: dict, source: str, path: Path | None) -> tuple[str, dict]:
     except ScenarioError:
         raise
     except ValueError as e:
+        # the schema's ConfigError names the dotted key; add the line where the file sets it
         msg = str(e)
-        if path is not None:
-            m = re.search(r"key '?([A-Za-z0-9_.\-]+)'?", msg)
-            line = key_line(path, m.group(1)) if m else None
-            if line is not None and f"{path}:" not in msg:
+        key = getattr(e, "key", None)
+        if path is not None and key:
+            line = key_line(path, re.sub(r"\[\d+\]$", "", key))
+            if line is not None:
                 msg = f"{msg} (line {line})"
         raise ScenarioError(msg) from e
 
@@ -352,3 +353,377 @@ def friction_of(attrs: Mapping) -> tuple[str, float, float] | None:
     if nu_s == 0 and nu_r == 0:
         return None
     return str(law), nu_s, nu_r
+
+
+# ------------------------------------------------------------------ experiment scenes
+#: kinds of experiment scene and what each reproduces
+EXPERIMENT_KINDS = {
+    "steady_state": "steady-state flow (eq steady / yf_stat) of pebbles in a frozen abrader: Type I and II "
+                    "trajectories and loitering points (paper Fig. 2a, 4)",
+    "self_dual": "self-dual flow with friction (eq yf_self) from several shapes: attractor or saddle at the "
+                 "friction's fixed point (paper Fig. 5)",
+    "sigma_sweep": "multi-body process with sigma-omission (section 5) over a range of sigma and seeds: the "
+                   "convergence measure against sigma (paper Fig. 8)",
+}
+
+
+@dataclass(frozen=True)
+class ExpKey:
+    """Declaration of one experiment-scene key (type, default, unit, range, description).
+
+    ``type``: ``"str"``, ``"int"``, ``"float"``, ``"float_list"``, ``"str_list"``,
+    ``"boxes"`` (a list of ``[y1, y2, y3]``: 0 < y1 <= y2 <= 1, y3 > 0 mm) or
+    ``"point"`` (``[y1, y2]`` in the open Zingg triangle). ``kinds``: the
+    experiment kinds that use the key (empty: all). ``required``: no default.
+    """
+
+    type: str
+    default: Any
+    unit: str
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    choices: tuple | None = None
+    nullable: bool = False
+    kinds: tuple = ()
+    required: bool = False
+
+    def allowed(self) -> str:
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.type == "boxes":
+            return "list of [y1, y2, y3] with 0 < y1 <= y2 <= 1, y3 > 0"
+        if self.type == "point":
+            return "[y1, y2] with 0 < y1 < y2 < 1"
+        if self.type in ("str", "str_list"):
+            return "any string" + ("s" if self.type == "str_list" else "")
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        rng = ("(" if self.lo_open or self.lo is None else "[") + f"{lo}, {hi}" + (")" if self.hi is None else "]")
+        what = {"int": "integer in ", "float": "", "float_list": "list of numbers in "}[self.type]
+        return what + rng
+
+
+def _methods():
+    from beachsim.flows import METHODS
+    return tuple(METHODS)
+
+
+_K_FLOW = ("steady_state", "self_dual")
+EXPERIMENT_SCHEMA: dict[str, dict[str, ExpKey]] = {
+    "experiment": {
+        "kind": ExpKey("str", None, "-", "which experiment", choices=tuple(EXPERIMENT_KINDS), required=True),
+        "title": ExpKey("str", "", "-", "title of the run (netCDF global attribute)"),
+        "seed": ExpKey("int", 0, "1", "root seed of numpy's SeedSequence (sigma_sweep)", lo=0, hi=2.0 ** 63),
+        "method": ExpKey("str", "DOP853", "-", "integrator of beachsim.flows", choices=("DOP853", "RK45", "Radau",
+                         "BDF", "LSODA", "RK23"), kinds=_K_FLOW),
+        "rtol": ExpKey("float", 1e-10, "1", "relative tolerance of the integrator", lo=0.0, hi=1e-3, lo_open=True,
+                       kinds=_K_FLOW),
+    },
+    "friction": {
+        "law": ExpKey("str", "none", "-", "friction law (box limit) of beachsim.friction",
+                      choices=("none", "friction10", "friction_multi")),
+        "nu_s": ExpKey("float", None, "mm per time unit", "sliding coefficient (None: from fixed_point)",
+                       lo=0.0, nullable=True),
+        "nu_r": ExpKey("float", None, "mm per time unit", "rolling coefficient (None: from fixed_point)",
+                       lo=0.0, nullable=True),
+        "fixed_point": ExpKey("point", None, "1", "(y1, y2) of the self-dual fixed point; nu_s, nu_r from "
+                              "beachsim.flows.critical_friction", nullable=True),
+    },
+    "pebbles": {
+        "y0": ExpKey("boxes", None, "1, 1, mm", "initial pebbles [y1, y2, y3]", kinds=_K_FLOW, required=True),
+        "names": ExpKey("str_list", [], "-", "a name per pebble (default run_0, run_1, ...)", kinds=_K_FLOW),
+    },
+    "abrader": {
+        "z": ExpKey("boxes", [[1.0, 1.0, 0.5]], "1, 1, mm", "frozen abrader [z1, z2, z3]: one for all pebbles "
+                    "or one per pebble", kinds=("steady_state",)),
+    },
+    "sweep": {
+        "sigmas": ExpKey("float_list", [0.1, 0.2, 0.5, 1.0, 2.0], "1", "omission thresholds sigma", lo=0.0,
+                         lo_open=True, kinds=("sigma_sweep",)),
+        "n_seeds": ExpKey("int", 3, "1", "independent runs per sigma", lo=1, hi=1000, kinds=("sigma_sweep",)),
+        "n_pebbles": ExpKey("int", 40, "1", "pebbles per run", lo=2, hi=10 ** 6, kinds=("sigma_sweep",)),
+    },
+}
+
+
+def _exp_check(k: ExpKey, v, dotted: str, source: str):
+    def fail(msg):
+        unit = "" if k.unit in ("-", "1") else f" ({k.unit})"
+        raise ScenarioError(f"{source}: {dotted}: {msg}; got {v!r}; allowed: {k.allowed()}{unit}")
+
+    if v is None:
+        if k.nullable:
+            return None
+        fail("must be given")
+    t = k.type
+    if t == "str":
+        if not isinstance(v, str):
+            fail("must be a string")
+        if k.choices is not None and v not in k.choices:
+            close = difflib.get_close_matches(v, [str(c) for c in k.choices], n=1)
+            fail("is not an allowed choice" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        return v
+    if t == "str_list":
+        if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
+            fail("must be a list of strings")
+        return list(v)
+    if t in ("int", "float"):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            fail("must be a number")
+        if t == "int" and not float(v).is_integer():
+            fail("must be an integer")
+        x = int(v) if t == "int" else float(v)
+        if x != x or x in (float("inf"), float("-inf")):
+            fail("must be finite")
+        if k.lo is not None and (x < k.lo or (k.lo_open and x == k.lo)) or k.hi is not None and x > k.hi:
+            fail("is out of range")
+        return x
+    if t == "float_list":
+        if not isinstance(v, list) or not v:
+            fail("must be a non-empty list of numbers")
+        item = ExpKey("float", None, k.unit, k.doc, k.lo, k.hi, k.lo_open)
+        return [_exp_check(item, x, f"{dotted}[{i}]", source) for i, x in enumerate(v)]
+    if t == "point":
+        if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                             for x in v)):
+            fail("must be a list of two numbers")
+        if not 0.0 < v[0] < v[1] < 1.0:
+            fail("must lie in the open Zingg triangle")
+        return [float(x) for x in v]
+    if t == "boxes":
+        if not isinstance(v, list) or not v:
+            fail("must be a non-empty list of [y1, y2, y3]")
+        from beachsim._validate import check_box
+        out = []
+        for i, b in enumerate(v):
+            try:
+                out.append(list(check_box(b, f"{dotted}[{i}]")))
+            except (ValueError, TypeError) as e:
+                raise ScenarioError(f"{source}: {e}; allowed: {k.allowed()}") from None
+        return out
+    raise AssertionError(f"unhandled schema type {t}")  # a bug in EXPERIMENT_SCHEMA, not user input
+
+
+def _exp_suggest(dotted: str) -> str:
+    keys = [f"{s}.{k}" for s, sec in EXPERIMENT_SCHEMA.items() for k in sec] + list(EXPERIMENT_SCHEMA)
+    close = difflib.get_close_matches(dotted, keys, n=1, cutoff=0.6)
+    if not close:
+        leaf = dotted.rsplit(".", 1)[-1]
+        by_leaf = {k.rsplit(".", 1)[-1]: k for k in keys}
+        near = difflib.get_close_matches(leaf, list(by_leaf), n=1, cutoff=0.75)
+        close = [by_leaf[near[0]]] if near else []
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def validate_experiment(raw: Mapping, source: str = "<config>") -> dict:
+    """Check an experiment scene against :data:`EXPERIMENT_SCHEMA`; returns it with defaults filled.
+
+    Keys of sections that the chosen kind does not use are rejected (naming
+    the kinds that use them), so a scene never carries settings that do nothing.
+    """
+    kind = None
+    exp = raw.get("experiment")
+    if isinstance(exp, Mapping):
+        kind = _exp_check(EXPERIMENT_SCHEMA["experiment"]["kind"], exp.get("kind"), "experiment.kind", source)
+    out: dict[str, dict] = {}
+    for sec, keys in EXPERIMENT_SCHEMA.items():
+        out[sec] = {n: copy.deepcopy(k.default) for n, k in keys.items() if not k.kinds or kind in k.kinds}
+    for sec, given in raw.items():
+        if sec not in EXPERIMENT_SCHEMA:
+            raise ScenarioError(f"{source}: {sec}: unknown key{_exp_suggest(sec)}")
+        if not isinstance(given, Mapping):
+            raise ScenarioError(f"{source}: {sec}: must be a section (a table of keys); got {given!r}")
+        for name, v in given.items():
+            dotted = f"{sec}.{name}"
+            if name not in EXPERIMENT_SCHEMA[sec]:
+                raise ScenarioError(f"{source}: {dotted}: unknown key{_exp_suggest(dotted)}")
+            k = EXPERIMENT_SCHEMA[sec][name]
+            if k.kinds and kind not in k.kinds:
+                raise ScenarioError(f"{source}: {dotted}: not used by experiment kind {kind!r} (only by "
+                                    f"{', '.join(k.kinds)})")
+            out[sec][name] = _exp_check(k, v, dotted, source)
+    for sec, keys in EXPERIMENT_SCHEMA.items():
+        for name, k in keys.items():
+            if k.required and (not k.kinds or kind in k.kinds) and out[sec].get(name) is None:
+                raise ScenarioError(f"{source}: {sec}.{name}: required key missing; allowed: {k.allowed()}")
+    _exp_relations(out, source)
+    return {s: v for s, v in out.items() if v}
+
+
+def _exp_relations(c: dict, source: str) -> None:
+    f = c["friction"]
+    given = f["nu_s"] is not None, f["nu_r"] is not None
+    if given[0] != given[1]:
+        raise ScenarioError(f"{source}: friction.nu_s: give both nu_s and nu_r, or neither; got nu_s={f['nu_s']!r}, "
+                            f"nu_r={f['nu_r']!r}")
+    if f["law"] == "none" and (given[0] or f["fixed_point"] is not None):
+        raise ScenarioError(f"{source}: friction.law: is 'none' but friction coefficients or a fixed point are "
+                            f"given; allowed: 'friction10', 'friction_multi' with them")
+    if f["law"] != "none":
+        if given[0] and f["fixed_point"] is not None:
+            raise ScenarioError(f"{source}: friction.fixed_point: give either nu_s and nu_r or fixed_point, not "
+                                f"both; got fixed_point={f['fixed_point']!r}")
+        if not given[0] and f["fixed_point"] is None:
+            raise ScenarioError(f"{source}: friction.fixed_point: law {f['law']!r} needs nu_s and nu_r or a "
+                                f"fixed_point; got neither")
+    kind = c["experiment"]["kind"]
+    if kind in _K_FLOW:
+        n = len(c["pebbles"]["y0"])
+        names = c["pebbles"]["names"]
+        if names and len(names) != n:
+            raise ScenarioError(f"{source}: pebbles.names: needs one name per pebble ({n}); got {len(names)}")
+        if names and len(set(names)) != len(names):
+            raise ScenarioError(f"{source}: pebbles.names: names must be distinct; got {names!r}")
+    if kind == "steady_state":
+        nz = len(c["abrader"]["z"])
+        if nz not in (1, len(c["pebbles"]["y0"])):
+            raise ScenarioError(f"{source}: abrader.z: needs 1 abrader or one per pebble "
+                                f"({len(c['pebbles']['y0'])}); got {nz}")
+    if kind == "sigma_sweep" and f["law"] == "none":
+        raise ScenarioError(f"{source}: friction.law: sigma_sweep tests convergence to the friction's fixed point "
+                            f"and needs a friction law; got 'none'")
+
+
+def experiment_friction(cfg: Mapping) -> tuple[str, float, float]:
+    """``(law, nu_s, nu_r)`` of a validated experiment scene (from the fixed point when given)."""
+    f = cfg["friction"]
+    if f["law"] == "none":
+        return "none", 0.0, 0.0
+    if f["fixed_point"] is not None:
+        from beachsim.flows import critical_friction
+        nu_s, nu_r = critical_friction(*f["fixed_point"], law=f["law"])
+        return f["law"], nu_s, nu_r
+    return f["law"], float(f["nu_s"]), float(f["nu_r"])
+
+
+# ------------------------------------------------------------------ running experiment scenes
+_TRAJ_VARS = ("u1", "u2", "u3", "y1", "y2", "y3")
+_PER_RUN_ATTRS = ("status", "t_sphere", "n_relabel", "z1", "z2", "z3", "b0", "c0", "t_end", "nfev")
+
+
+def pack_runs(runs: Mapping[str, "xr.Dataset"], attrs: Mapping | None = None) -> "xr.Dataset":
+    """Stack trajectories of different lengths into one Dataset over ``(run, sample)``.
+
+    ``time`` becomes a variable over (run, sample); samples past a run's end
+    are NaN. Attributes that differ between runs become variables over ``run``.
+    """
+    import numpy as np
+    import xarray as xr
+
+    names = list(runs)
+    n = max(ds.sizes["time"] for ds in runs.values())
+    data = {}
+    for v in ("time",) + _TRAJ_VARS:
+        arr = np.full((len(names), n), np.nan)
+        for i, ds in enumerate(runs.values()):
+            vals = ds[v].values
+            arr[i, :vals.size] = vals
+        src = next(iter(runs.values()))[v]
+        data[v] = (("run", "sample"), arr, dict(src.attrs))
+    data["n_samples"] = ("run", np.array([ds.sizes["time"] for ds in runs.values()]), {"units": "1"})
+    first = next(iter(runs.values())).attrs
+    for a in _PER_RUN_ATTRS:
+        if a in first:
+            vals = [ds.attrs.get(a) for ds in runs.values()]
+            data[a] = ("run", np.array(vals, dtype=object if isinstance(vals[0], str) else float))
+    out = xr.Dataset(data, coords={"run": ("run", np.array(names, dtype=object))})
+    common = {k: v for k, v in first.items() if k not in _PER_RUN_ATTRS}
+    out.attrs.update(common)
+    out.attrs.update(attrs or {})
+    return out
+
+
+def unpack_runs(ds: "xr.Dataset") -> dict[str, "xr.Dataset"]:
+    """Inverse of :func:`pack_runs`: one time-series Dataset per run, attributes restored."""
+    import xarray as xr
+
+    out = {}
+    for i, name in enumerate(ds.run.values):
+        n = int(ds.n_samples.values[i])
+        t = ds.time.values[i, :n]
+        d = xr.Dataset({v: ("time", ds[v].values[i, :n], dict(ds[v].attrs)) for v in _TRAJ_VARS},
+                       coords={"time": ("time", t, dict(ds.time.attrs))})
+        d.attrs.update(ds.attrs)
+        for a in _PER_RUN_ATTRS:
+            if a in ds:
+                val = ds[a].values[i]
+                d.attrs[a] = val if isinstance(val, str) else float(val)
+        out[str(name)] = d
+    return out
+
+
+def run_experiment(scene: Scene, *, progress=None, stop=None) -> "xr.Dataset":
+    """Run an experiment scene; returns its Dataset (parameters and seed in the attributes).
+
+    Parameters
+    ----------
+    scene : Scene
+        From :func:`load_scene`, ``kind`` in :data:`EXPERIMENT_KINDS`.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each unit of work (a trajectory, a run).
+    stop : callable, optional
+        Returns True when the run should stop early; the Dataset then holds
+        the units completed so far and ``interrupted = 1`` in its attributes.
+    """
+    from beachsim import __version__, flows
+
+    cfg = scene.config
+    kind = cfg["experiment"]["kind"]
+    law, nu_s, nu_r = experiment_friction(cfg)
+    attrs = {"scene": scene.name, "experiment_kind": kind, "title": cfg["experiment"].get("title") or scene.name,
+             "config": json.dumps(cfg), "seed": int(cfg["experiment"]["seed"]), "interrupted": 0,
+             "beachsim_version": __version__, "Conventions": "CF-1.10",
+             "references": "G. Domokos and G. W. Gibbons, The evolution of pebble size and shape in space and time",
+             "nu_s": nu_s, "nu_r": nu_r, "law": law}
+    if kind == "sigma_sweep":
+        return _run_sigma_sweep(scene, attrs, law, nu_s, nu_r, progress=progress, stop=stop)
+    y0s = cfg["pebbles"]["y0"]
+    names = cfg["pebbles"]["names"] or [f"run_{k}" for k in range(len(y0s))]
+    runs = {}
+    for k, (name, y0) in enumerate(zip(names, y0s)):
+        if stop is not None and stop():
+            attrs["interrupted"] = 1
+            break
+        common = dict(nu_s=nu_s, nu_r=nu_r, law=law, method=cfg["experiment"]["method"], rtol=cfg["experiment"]["rtol"])
+        if kind == "steady_state":
+            zs = cfg["abrader"]["z"]
+            runs[name] = flows.steady_state(y0, zs[k] if len(zs) > 1 else zs[0], **common)
+        else:
+            runs[name] = flows.self_dual(y0, **common)
+        if progress is not None:
+            progress(k + 1, len(y0s))
+    if not runs:
+        raise ScenarioError(f"{scene.name}: stopped before the first trajectory finished; nothing to write")
+    return pack_runs(runs, attrs)
+
+
+def _run_sigma_sweep(scene, attrs, law, nu_s, nu_r, *, progress=None, stop=None):
+    raise ScenarioError(f"{scene.name}: the sigma sweep needs the multi-body process (beachsim.markov), "
+                        "which is not available yet")
+
+
+# ------------------------------------------------------------------ documentation
+def experiment_schema_markdown(heading_level: int = 3) -> str:
+    """:data:`EXPERIMENT_SCHEMA` as Markdown tables (key, type, default, unit, allowed, used by, description)."""
+    head = "#" * heading_level
+    parts = [f"{head} Experiment kinds\n\n| kind | what it runs |\n|---|---|\n" +
+             "\n".join(f"| `{k}` | {v} |" for k, v in EXPERIMENT_KINDS.items())]
+    for sec, keys in EXPERIMENT_SCHEMA.items():
+        rows = ["| key | type | default | unit | allowed | used by | description |", "|---|---|---|---|---|---|---|"]
+        for name, k in keys.items():
+            default = "(required)" if k.required else "(derived)" if k.default is None else repr(k.default)
+            rows.append(f"| `{sec}.{name}` | {k.type} | {default} | {k.unit} | {k.allowed()} | "
+                        f"{', '.join(k.kinds) or 'all'} | {k.doc} |")
+        parts.append(f"{head} [{sec}]\n\n" + "\n".join(rows))
+    return "\n\n".join(parts) + "\n"
+
+
+def schema_markdown(*, experiment: bool = False, heading_level: int = 3) -> str:
+    """The beach-scene schema (from :mod:`beachsim.model.schema`) or the experiment schema as Markdown."""
+    if experiment:
+        return experiment_schema_markdown(heading_level)
+    from beachsim.model.schema import schema_markdown as beach_markdown
+
+    return beach_markdown(heading_level)

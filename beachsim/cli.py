@@ -1,0 +1,452 @@
+"""The ``beachsim`` command line.
+
+::
+
+    beachsim run SCENE [--out FILE] [--seed N] [--set KEY=VALUE ...] [--quiet] [--plot]
+    beachsim validate SCENE [--set KEY=VALUE ...]
+    beachsim list
+    beachsim plot FILE.nc [--out DIR]
+    beachsim compare A.nc B.nc [...] [--labels ...] [--out DIR]
+    beachsim paper-figures [--out DIR] [--only NAME ...] [--quick]
+    beachsim schema [--experiment]
+
+Exit codes: 0 success, 2 invalid input (scene, override, file, arguments),
+1 anything else (including a run stopped by Ctrl-C or SIGTERM, which still
+leaves a readable file). Errors are one line on stderr; ``--debug`` shows the
+traceback. See ``docs/cli.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import sys
+import time
+import traceback
+from pathlib import Path
+
+EXIT_OK, EXIT_ERROR, EXIT_INVALID = 0, 1, 2
+
+
+class InvalidInput(ValueError):
+    """Bad command-line input (exit code 2)."""
+
+
+class Interrupted(RuntimeError):
+    """The run was stopped by a signal; partial output was written."""
+
+
+# ------------------------------------------------------------------ progress and stopping
+class Progress:
+    """A one-line progress bar on stderr: steps, simulated time, pebbles alive, ETA.
+
+    Silent when ``enabled`` is False (``--quiet``, or stderr is not a terminal);
+    redraws at most ``rate`` times per second.
+    """
+
+    def __init__(self, enabled: bool, stream=None, rate: float = 5.0, width: int = 24):
+        self.enabled = enabled
+        self.stream = stream if stream is not None else sys.stderr
+        self.t0 = time.monotonic()
+        self.last = -math.inf
+        self.rate = rate
+        self.width = width
+        self.drawn = False
+
+    def __call__(self, done: int, total: int, *, t: float | None = None, alive: int | None = None,
+                 force: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if not force and now - self.last < 1.0 / self.rate and done < total:
+            return
+        self.last = now
+        frac = min(max(done / total, 0.0), 1.0) if total else 1.0
+        fill = int(round(frac * self.width))
+        el = now - self.t0
+        eta = el * (1 - frac) / frac if frac > 0 else math.inf
+        bits = [f"[{'#' * fill}{'.' * (self.width - fill)}] {100 * frac:5.1f}%", f"step {done}/{total}"]
+        if t is not None:
+            bits.append(f"t={t:.4g}")
+        if alive is not None:
+            bits.append(f"alive={alive}")
+        bits.append(f"ETA {_fmt_seconds(eta)}")
+        self.stream.write("\r" + "  ".join(bits) + " \x1b[K")
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        if self.enabled and self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _fmt_seconds(s: float) -> str:
+    if not math.isfinite(s):
+        return "--"
+    s = int(round(s))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s}s"
+
+
+class StopRequest:
+    """Set by SIGINT/SIGTERM; the driver polls it between steps and stops cleanly.
+
+    A second signal while stopping raises ``KeyboardInterrupt`` at once.
+    """
+
+    def __init__(self):
+        self.signal: int | None = None
+        self._old = {}
+
+    def __call__(self) -> bool:
+        return self.signal is not None
+
+    def _handler(self, signum, _frame):
+        if self.signal is not None:
+            raise KeyboardInterrupt
+        self.signal = signum
+        sys.stderr.write(f"\nbeachsim: {signal.Signals(signum).name} received: stopping after the current step "
+                         "(again to abort)\n")
+
+    def __enter__(self):
+        for s in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[s] = signal.signal(s, self._handler)
+            except ValueError:  # not in the main thread: no handlers, no clean stop
+                pass
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        return False
+
+
+# ------------------------------------------------------------------ commands
+def _load(args):
+    from beachsim.scenarios import load_scene
+
+    return load_scene(args.scene, args.set or [], seed=getattr(args, "seed", None))
+
+
+def cmd_validate(args) -> int:
+    sc = _load(args)
+    where = sc.path if sc.path is not None else sc.name
+    extra = f" with {len(sc.overrides)} override(s)" if sc.overrides else ""
+    print(f"{where}: valid {sc.kind} scene{extra}")
+    for line in _scene_summary(sc):
+        print("  " + line)
+    return EXIT_OK
+
+
+def _scene_summary(sc) -> list[str]:
+    c = sc.config
+    if sc.kind == "beach":
+        d, t = c["domain"], c["time"]
+        n = c["initial"]["count"]
+        return [f"processes: {', '.join(c['processes'])}",
+                f"domain: {d['length']:g} m in {d['n_cells']} cells; {n} initial pebbles; seed {c['seed']}",
+                f"time: t_end={t['t_end']:g}, dt={t['dt']:g} ({math.ceil(t['t_end'] / t['dt'] - 1e-9)} steps, "
+                f"{t['splitting']} splitting), output every {t['output_every']} steps"]
+    lines = [f"experiment: {sc.kind}"]
+    if "pebbles" in c:
+        lines.append(f"{len(c['pebbles']['y0'])} trajectories, friction law {c['friction']['law']}")
+    if "sweep" in c:
+        lines.append(f"sigmas {c['sweep']['sigmas']}, {c['sweep']['n_seeds']} seeds, seed {c['experiment']['seed']}")
+    return lines
+
+
+def _default_out(name: str) -> Path:
+    return Path("outputs") / f"{name}.nc"
+
+
+def cmd_run(args) -> int:
+    from beachsim.scenarios import run_experiment
+
+    sc = _load(args)  # validates: nothing is written before this succeeds
+    out = Path(args.out) if args.out else _default_out(sc.name)
+    if out.exists() and out.is_dir():
+        raise InvalidInput(f"--out {str(out)!r} is a directory; give a file name such as {out / (sc.name + '.nc')}")
+    progress = Progress(enabled=not args.quiet and sys.stderr.isatty())
+    t0 = time.monotonic()
+    with StopRequest() as stop:
+        try:
+            if sc.kind == "beach":
+                ds = _run_beach(sc, out, progress, stop)
+            else:
+                ds = run_experiment(sc, progress=lambda d, n: progress(d, n), stop=stop)
+                _write_atomic(ds, out)
+        finally:
+            progress.close()
+    wall = time.monotonic() - t0
+    print(f"wrote {out}")
+    for line in run_summary(ds, sc, wall):
+        print("  " + line)
+    if args.plot:
+        from beachsim.plots.output import plot_file
+
+        for p in plot_file(out, args.figures):
+            print(f"wrote {p}")
+    if stop():
+        print(f"beachsim: run interrupted by {signal.Signals(stop.signal).name}; {out} holds the output up to the "
+              "last completed output time (global attribute interrupted = 1)", file=sys.stderr)
+        return EXIT_ERROR
+    return EXIT_OK
+
+
+def _write_atomic(ds, out: Path) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".part")
+    ds.to_netcdf(tmp)
+    os.replace(tmp, out)
+
+
+def _run_beach(sc, out: Path, progress, stop):
+    try:
+        from beachsim.model import Beach
+    except ImportError as e:
+        raise InvalidInput(f"{sc.name}: beach scenes need the beach model (beachsim.model): {e}") from None
+    out.parent.mkdir(parents=True, exist_ok=True)
+    beach = Beach(sc.config)
+    return beach.run(out=out, progress=progress, stop=stop)
+
+
+def run_summary(ds, sc, wall: float) -> list[str]:
+    """A few lines describing a finished run (what ``beachsim run`` prints)."""
+    import numpy as np
+
+    a = ds.attrs
+    lines = [f"scene {sc.name} ({sc.kind}), seed {a.get('seed', '?')}, wall time {wall:.1f} s"
+             + (", INTERRUPTED" if int(a.get("interrupted", 0)) else "")]
+    if sc.kind == "beach":
+        t = ds.time.values
+        lines.append(f"{t.size} output times, t = {t[0]:g} .. {t[-1]:g}")
+        if "count" in ds:
+            c = ds["count"]
+            lines.append(f"pebbles: {int(c.isel(time=0).sum())} at start, {int(c.isel(time=-1).sum())} at end")
+        if "mean_length" in ds and "count" in ds:
+            from beachsim.plots._common import count_weighted_mean, zone_masks
+
+            ml = count_weighted_mean(ds, "mean_length")
+            lines.append(f"domain mean length: {float(ml[0]):.3g} mm -> {float(ml[-1]):.3g} mm")
+            last = ds.isel(time=-1)
+            zs = zone_masks(ds, 3)
+            vals = []
+            for title, mask in zs:
+                w = last["count"].values[mask]
+                v = last["mean_length"].values[mask]
+                ok = np.isfinite(v) & (w > 0)
+                vals.append(f"{np.sum(w[ok] * v[ok]) / np.sum(w[ok]):.3g}" if ok.any() else "-")
+            lines.append(f"final mean length seaward / middle / landward third: {' / '.join(vals)} mm")
+        for v, lab in (("total_sand_volume", "sand"), ("sand_volume", "sand"), ("total_exported_volume", "exported")):
+            if v in ds:
+                val = ds[v].isel(time=-1)
+                if "x" in val.dims:
+                    val = val.sum("x")
+                lines.append(f"{lab} volume at end: {float(val):.4g} mm3")
+                if lab == "sand":
+                    break
+    else:
+        if "run" in ds.dims:
+            st = [str(s) for s in ds["status"].values] if "status" in ds else []
+            ends = ", ".join(f"{r}: ({float(ds.y1[i, int(ds.n_samples[i]) - 1]):.3f}, "
+                             f"{float(ds.y2[i, int(ds.n_samples[i]) - 1]):.3f})"
+                             + (f" {st[i]}" if st else "") for i, r in enumerate(ds.run.values))
+            lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, nu_r={float(a.get('nu_r', 0)):.4g}")
+            lines.append(f"final (y1, y2): {ends}")
+        for k in ("summary",):
+            if k in a:
+                lines.append(str(a[k]))
+    return lines
+
+
+def cmd_list(args) -> int:
+    from beachsim.scenarios import list_scenes, scenario_dir
+
+    scenes = list_scenes()
+    if not scenes:
+        print(f"no scenes in {scenario_dir()}")
+        return EXIT_OK
+    w = max(len(n) for n, *_ in scenes)
+    for name, kind, desc in scenes:
+        print(f"{name:<{w}}  [{kind}]  {desc}")
+    return EXIT_OK
+
+
+def _open_checked(path: str):
+    p = Path(path)
+    if not p.is_file():
+        raise InvalidInput(f"{path}: no such file")
+    return p
+
+
+def cmd_plot(args) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from beachsim.plots.output import plot_file
+
+    p = _open_checked(args.file)
+    try:
+        written = plot_file(p, args.out)
+    except (OSError, ValueError) as e:
+        raise InvalidInput(f"{p}: {e}") from e
+    for f in written:
+        print(f"wrote {f}")
+    return EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import xarray as xr
+
+    from beachsim.plots import compare as cmp
+
+    if len(args.files) < 2:
+        raise InvalidInput(f"compare needs at least two files; got {len(args.files)}")
+    paths = [_open_checked(f) for f in args.files]
+    dss = []
+    for p in paths:
+        try:
+            with xr.open_dataset(p) as d:
+                dss.append(d.load())
+        except (OSError, ValueError) as e:
+            raise InvalidInput(f"{p}: cannot read as netCDF: {e}") from e
+    labels = args.labels if args.labels else [p.stem for p in paths]
+    if len(labels) != len(paths):
+        raise InvalidInput(f"--labels needs one label per file ({len(paths)}); got {len(labels)}")
+    out = Path(args.out) if args.out else Path("outputs") / "figures"
+    out.mkdir(parents=True, exist_ok=True)
+    stem = "compare_" + "_vs_".join(labels)
+    try:
+        figs = {"profiles": cmp.compare_profiles(dss, labels), "time": cmp.compare_time(dss, labels)}
+        if all("shape_distribution" in d for d in dss):
+            figs["zingg"] = cmp.compare_zingg(dss, labels)
+        figs["summary"] = cmp.compare_summary(dss, labels)
+    except ValueError as e:
+        raise InvalidInput(str(e)) from e
+    for name, fig in figs.items():
+        f = out / f"{stem}_{name}.png"
+        fig.savefig(f, dpi=110)
+        print(f"wrote {f}")
+    return EXIT_OK
+
+
+def cmd_paper_figures(args) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from beachsim import paper_figures
+
+    def show(r):
+        if r.status == "ok":
+            print(f"wrote {r.path} ({r.seconds:.1f} s)", flush=True)
+        else:
+            print(f"{r.status} {r.name}: {r.note}", flush=True)
+
+    try:
+        res = paper_figures.generate(args.out, only=args.only, quick=args.quick, log=show)
+    except ValueError as e:
+        raise InvalidInput(str(e)) from e
+    failed = [r for r in res if r.status == "failed"]
+    return EXIT_ERROR if failed else EXIT_OK
+
+
+def cmd_schema(args) -> int:
+    from beachsim.scenarios import schema_markdown
+
+    sys.stdout.write(schema_markdown(experiment=args.experiment))
+    return EXIT_OK
+
+
+# ------------------------------------------------------------------ parser and main
+def build_parser() -> argparse.ArgumentParser:
+    from beachsim import __version__
+
+    p = argparse.ArgumentParser(prog="beachsim", description="Pebble size and shape on shingle beaches "
+                                "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
+    p.add_argument("--version", action="version", version=f"beachsim {__version__}")
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def add_set(sp):
+        sp.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="override a scene key, e.g. --set abrasion.rate=2.0 (repeatable; validated)")
+
+    r = sub.add_parser("run", help="validate and run a scene, writing netCDF")
+    r.add_argument("scene", help="shipped scene name (see 'beachsim list') or a TOML file")
+    r.add_argument("--out", help="output file (default outputs/<scene>.nc)")
+    r.add_argument("--seed", type=int, help="replace the scene's seed")
+    add_set(r)
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--plot", action="store_true", help="also write the run's figures")
+    r.add_argument("--figures", help="directory of the --plot figures (default: figures/ next to the output)")
+    r.set_defaults(func=cmd_run)
+
+    v = sub.add_parser("validate", help="check a scene without running it")
+    v.add_argument("scene")
+    add_set(v)
+    v.set_defaults(func=cmd_validate)
+
+    ls = sub.add_parser("list", help="the shipped scenes, one line each")
+    ls.set_defaults(func=cmd_list)
+
+    pl = sub.add_parser("plot", help="figures of an output file")
+    pl.add_argument("file", help="a netCDF file written by 'beachsim run'")
+    pl.add_argument("--out", help="output directory (default: figures/ next to the file)")
+    pl.set_defaults(func=cmd_plot)
+
+    c = sub.add_parser("compare", help="several beach runs side by side")
+    c.add_argument("files", nargs="+", metavar="FILE.nc")
+    c.add_argument("--labels", nargs="+", help="one label per file (default: the file names)")
+    c.add_argument("--out", help="output directory (default outputs/figures)")
+    c.set_defaults(func=cmd_compare)
+
+    pf = sub.add_parser("paper-figures", help="regenerate the paper's figures")
+    pf.add_argument("--out", default=str(Path("outputs") / "figures"), help="output directory")
+    pf.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (e.g. fig1 fig5a)")
+    pf.add_argument("--quick", action="store_true", help="smaller multi-body runs (fewer seeds and steps)")
+    pf.set_defaults(func=cmd_paper_figures)
+
+    s = sub.add_parser("schema", help="print the scene schema as Markdown")
+    s.add_argument("--experiment", action="store_true", help="the experiment-scene schema instead")
+    s.set_defaults(func=cmd_schema)
+    return p
+
+
+def _is_invalid_input(e: BaseException) -> bool:
+    from beachsim.scenarios import ScenarioError
+
+    return isinstance(e, (InvalidInput, ScenarioError)) or type(e).__name__ == "ConfigError"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``beachsim`` console script; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2
+        return int(e.code or 0)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        print("beachsim: aborted", file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return EXIT_ERROR
+    except Exception as e:  # noqa: BLE001 - the CLI's one place that turns errors into exit codes
+        code = EXIT_INVALID if _is_invalid_input(e) else EXIT_ERROR
+        if args.debug:
+            traceback.print_exc()
+        kind = "invalid input" if code == EXIT_INVALID else "error"
+        msg = " ".join(str(e).split()) or type(e).__name__
+        print(f"beachsim: {kind}: {msg}" + ("" if args.debug else "  (--debug shows the traceback)"
+                                            if code == EXIT_ERROR else ""), file=sys.stderr)
+        return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
