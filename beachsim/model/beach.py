@@ -1,0 +1,166 @@
+"""``Beach``: build a scene's processes, state and writer, and run it."""
+from __future__ import annotations
+
+import datetime
+import json
+import os
+
+import xarray as xr
+
+from beachsim import __version__
+from beachsim.model.abrasion import Abrasion, Friction
+from beachsim.model.diagnostics import Diagnostics, Grid
+from beachsim.model.driver import Driver
+from beachsim.model.process import Context, Process, check_inputs, make_rngs
+from beachsim.model.schema import validate_config
+from beachsim.model.state import PebbleState
+from beachsim.model.supply import Supply, add_population
+from beachsim.model.transport import Export, Transport, segregation_number
+
+#: the built-in processes by name
+PROCESSES: dict[str, type[Process]] = {c.name: c for c in (Transport, Abrasion, Friction, Supply, Export)}
+
+REFERENCES = "G. Domokos and G. W. Gibbons, The evolution of pebble size and shape in space and time"
+
+
+class Beach:
+    """The agent-based cross-shore beach model for one scene.
+
+    Parameters
+    ----------
+    config : dict
+        Scene configuration (see ``docs/beach_model.md`` and
+        :func:`beachsim.model.schema.schema_markdown`); validated here, with
+        defaults filled (``self.config``).
+    source : str
+        Name of the configuration's origin (a file name) for error messages.
+    processes : dict, optional
+        Process classes replacing built-in ones or adding new names
+        (``{"transport": MyTransport}``); a scene still runs only the names
+        it lists.
+
+    Raises
+    ------
+    beachsim.model.schema.ConfigError
+        If the configuration is invalid (nothing is run or written).
+
+    Examples
+    --------
+    >>> from beachsim.model import Beach
+    >>> ds = Beach({"initial": {"count": 2000}, "time": {"t_end": 0.5}}).run()   # doctest: +SKIP
+    >>> ds.mean_length.isel(time=-1)                                              # doctest: +SKIP
+    """
+
+    def __init__(self, config: dict, *, source: str = "<config>", processes: dict | None = None):
+        extra = dict(processes or {})
+        for name, cls in extra.items():
+            if not (isinstance(cls, type) and issubclass(cls, Process)):
+                raise ValueError(f"processes[{name!r}] must be a subclass of beachsim.model.Process; got {cls!r}")
+        self.classes = {**PROCESSES, **extra}
+        self.config = validate_config(config, source, extra_processes=tuple(n for n in extra if n not in PROCESSES))
+        self.source = source
+        check_inputs([self.classes[n] for n in self.config["processes"]])
+        self.state: PebbleState | None = None
+        self._driver: Driver | None = None
+        self._stop_early = False
+
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> "Beach":
+        """The scene that produced ``ds`` (a dataset or netCDF file written by :meth:`run`)."""
+        return cls(json.loads(ds.attrs["config_json"]), source=ds.attrs.get("title", "<dataset>"))
+
+    def request_stop(self) -> None:
+        """Stop the running (or next) run after its current step; safe from a signal handler."""
+        self._stop_early = True
+        if self._driver is not None:
+            self._driver.request_stop()
+
+    def _build(self):
+        cfg = self.config
+        d = cfg["domain"]
+        ctx = Context(length=d["length"], n_cells=d["n_cells"], dx=d["length"] / d["n_cells"],
+                      rngs=make_rngs(cfg["seed"]), names=tuple(cfg["processes"]))
+        procs = {n: self.classes[n](cfg, ctx) for n in cfg["processes"]}
+        for p in procs.values():
+            if p.operator == "modifier" and "abrasion" in procs:
+                p.modify(procs["abrasion"])
+        ini = cfg["initial"]
+        expect = ini["count"] + (cfg["supply"]["rate"] * cfg["time"]["t_end"] if "supply" in procs else 0)
+        state = PebbleState(ctx.n_cells, capacity=int(1.1 * expect) + 16)
+        state.totals["initial_volume"] = add_population(
+            state, ctx.rngs["initial"], ini["count"], ini, cfg["abrasion"]["sand_threshold"], ctx, 0.0, "initial")
+        return ctx, procs, state
+
+    def _attrs(self, procs) -> dict:
+        cfg = self.config
+        now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        attrs = {
+            "Conventions": "CF-1.10",
+            "title": cfg["title"],
+            "source": f"beachsim {__version__}: agent-based cross-shore beach model (beachsim.model.Beach)",
+            "history": f"{now} created by beachsim {__version__} beachsim.model.Beach.run",
+            "references": REFERENCES,
+            "comment": "Pebbles are boxes with half-axes u1 <= u2 <= u3 (mm); volume is the inscribed "
+                       "ellipsoid; the full scene is in config_json (Beach.from_dataset reproduces the run).",
+            "beachsim_version": __version__,
+            "seed": cfg["seed"],
+            "threads": cfg["threads"],
+            "config_json": json.dumps(cfg, sort_keys=True),
+            "processes": " ".join(cfg["processes"]),
+            "segregation_number": segregation_number(cfg["transport"], cfg["domain"]["length"])
+            if "transport" in procs else 0.0,
+        }
+        for p in procs.values():
+            attrs.update(p.attrs())
+        return attrs
+
+    def run(self, out: str | os.PathLike | None = None, *, stop=None) -> xr.Dataset:
+        """Run the scene from t = 0.
+
+        Parameters
+        ----------
+        out : path, optional
+            netCDF4 file written while the run goes (flushed at every output
+            time); without it the records stay in memory.
+        stop : callable or object with ``is_set()``, optional
+            Checked between steps; when true the run stops and the output is
+            marked ``run_status = "interrupted"`` (also :meth:`request_stop`).
+
+        Returns
+        -------
+        xarray.Dataset
+            Dimensions ``time``, ``x`` (cell centres, ``x_bounds``),
+            ``length_bin``, ``y1_bin``, ``y2_bin``, ``zingg_class`` (and ``snapshot``,
+            ``obs`` with snapshots); variables as listed in ``docs/beach_model.md``.
+            Read back from ``out`` when given. The final pebble state is in
+            :attr:`state` (:meth:`pebbles` for copies of the active pebbles).
+        """
+        from beachsim.model.writer import MemoryWriter, NetCDFWriter
+
+        cfg = self.config
+        ctx, procs, state = self._build()
+        grid = Grid(cfg)
+        diag = Diagnostics(cfg, grid)
+        attrs = self._attrs(procs)
+        snaps = bool(cfg["output"]["snapshot_times"])
+        if out is not None:
+            writer = NetCDFWriter(out, grid, diag.names, attrs, snaps, cfg["output"]["complevel"])
+        else:
+            writer = MemoryWriter(grid, diag.names, attrs, snaps)
+        self.state = state
+        self._driver = Driver(cfg, procs, state, diag, writer)
+        if self._stop_early:
+            self._driver.request_stop()
+        try:
+            self._driver.run(stop=stop)
+        finally:
+            self._stop_early = False
+        if out is not None:
+            return xr.load_dataset(out)
+        return writer.dataset()
+
+    def pebbles(self) -> dict:
+        """Copies of the per-pebble variables of the active pebbles after :meth:`run` (by name)."""
+        if self.state is None:
+            raise ValueError("Beach.pebbles() needs a completed run(); call run() first")
+        return self.state.active()

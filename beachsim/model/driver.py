@@ -1,0 +1,154 @@
+"""The time loop: operator splitting of transport and abrasion, output times, stop requests.
+
+One step of length ``dt`` from ``t``:
+
+* Lie: ``T(dt)`` then ``A(dt)``;
+* Strang: ``T(dt/2)``, ``A(dt)``, ``T(dt/2)``;
+
+where ``T`` runs the scene's transport-operator processes in the order
+supply, transport, export, and ``A`` the abrasion process (regroup and
+pairwise abrasion, with friction if the scene has it). An absent operator
+is skipped. Output records are written at ``t = 0``, every
+``time.output_every`` steps and at the last step; per-pebble snapshots at the
+first step at or after each requested time.
+
+The driver checks a stop request between steps (a callable returning True,
+or an object with ``is_set()`` such as ``threading.Event``, or
+:meth:`Driver.request_stop`); the run then ends with ``run_status =
+"interrupted"``, the output holding every completed output time. Physics
+never writes files: the driver hands plain-array records to a writer.
+"""
+from __future__ import annotations
+
+import datetime
+import math
+
+import numba
+import numpy as np
+
+from beachsim.model.state import PebbleState, compact
+
+#: the order of the transport-operator processes within ``T``
+TRANSPORT_ORDER = ("supply", "transport", "export")
+
+
+def _stop_requested(stop) -> bool:
+    if stop is None:
+        return False
+    if hasattr(stop, "is_set"):
+        return bool(stop.is_set())
+    return bool(stop())
+
+
+class Driver:
+    """Owns the time loop of one run.
+
+    Parameters
+    ----------
+    cfg : dict
+        Validated scene.
+    processes : dict
+        Process instances by name (those of the scene only).
+    state : PebbleState
+    diagnostics : beachsim.model.diagnostics.Diagnostics
+    writer : MemoryWriter or NetCDFWriter
+    """
+
+    def __init__(self, cfg, processes, state: PebbleState, diagnostics, writer):
+        self.cfg = cfg
+        self.processes = processes
+        self.state = state
+        self.diagnostics = diagnostics
+        self.writer = writer
+        order = {n: i for i, n in enumerate(TRANSPORT_ORDER)}
+        self.transport_ops = sorted((p for p in processes.values() if p.operator == "transport"),
+                                    key=lambda p: order.get(p.name, len(order)))
+        abr = [p for p in processes.values() if p.operator == "abrasion"]
+        self.abrasion = abr[0] if abr else None
+        tm = cfg["time"]
+        self.dt = tm["dt"]
+        self.n_steps = max(1, int(math.ceil(tm["t_end"] / self.dt - 1e-9)))
+        self.every = tm["output_every"]
+        self.strang = tm["splitting"] == "strang"
+        self.snap_times = sorted(cfg["output"]["snapshot_times"])
+        self._stop_flag = False
+        self.steps_done = 0
+
+    def request_stop(self) -> None:
+        """Ask the loop to stop after the current step (safe from a signal handler)."""
+        self._stop_flag = True
+
+    def _transport(self, t, dt):
+        for p in self.transport_ops:
+            p.step(self.state, t, dt)
+
+    def _output(self, k):
+        t = k * self.dt
+        if self.abrasion is None:  # nothing regroups: drop pebbles that left, from time to time
+            self.state.n = compact(self.state.F, self.state.pid, self.state.status, self.state.cell, self.state.n)
+        self.writer.write(t, self.diagnostics.record(self.state))
+
+    def _snapshots(self, k, next_snap):
+        """Write one snapshot if a requested time falls in ``((k-1) dt, k dt]`` (or is 0 at k = 0)."""
+        t = k * self.dt
+        due = next_snap
+        while due < len(self.snap_times) and self.snap_times[due] <= t + 1e-9 * self.dt:
+            due += 1
+        if due > next_snap:
+            self.writer.write_snapshot(t, self.diagnostics.snapshot(self.state))
+        return due
+
+    def run(self, stop=None) -> str:
+        """Run to ``t_end`` or a stop request; returns ``"completed"`` or ``"interrupted"``."""
+        threads = self.cfg["threads"]
+        if threads > numba.config.NUMBA_NUM_THREADS:
+            raise ValueError(f"threads must be <= {numba.config.NUMBA_NUM_THREADS} (numba's thread pool on this "
+                             f"machine); got {threads}")
+        old = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        status = "interrupted"
+        started = datetime.datetime.now(datetime.timezone.utc)
+        try:
+            self._output(0)
+            next_snap = self._snapshots(0, 0)
+            dt = self.dt
+            for k in range(1, self.n_steps + 1):
+                if self._stop_flag or _stop_requested(stop):
+                    break
+                t0 = (k - 1) * dt
+                if self.strang:
+                    self._transport(t0, 0.5 * dt)
+                    if self.abrasion is not None:
+                        self.abrasion.step(self.state, t0, dt)
+                    self._transport(t0 + 0.5 * dt, 0.5 * dt)
+                else:
+                    self._transport(t0, dt)
+                    if self.abrasion is not None:
+                        self.abrasion.step(self.state, t0, dt)
+                self.steps_done = k
+                if k % self.every == 0 or k == self.n_steps:
+                    self._output(k)
+                next_snap = self._snapshots(k, next_snap)
+            else:
+                status = "completed"
+        except KeyboardInterrupt:
+            status = "interrupted"
+            raise
+        except Exception as err:
+            status = f"failed: {err}"
+            raise
+        finally:
+            numba.set_num_threads(old)
+            elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
+            attrs = {"steps_done": self.steps_done, "t_reached": self.steps_done * self.dt,
+                     "wall_seconds": elapsed}
+            for p in self.processes.values():
+                attrs.update(p.attrs())
+            self.writer.close(status, attrs)
+        return status
+
+
+def volume_check(ds) -> float:
+    """Largest |volume_balance| relative to the initial plus supplied volume (0 to round-off)."""
+    ref = float(ds.attrs["initial_volume"]) + np.abs(ds["supplied_volume"]).max().item()
+    return float(np.abs(ds["volume_balance"]).max() / ref) if ref > 0 else 0.0

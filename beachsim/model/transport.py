@@ -1,0 +1,208 @@
+"""Size-selective cross-shore transport: drift laws, the random walk, and their stationary profiles.
+
+A pebble at ``x`` (m) with half-axes ``u1 <= u2 <= u3`` (mm) moves by
+
+    dx = v(x, length, flatness) dt + sqrt(2 D dt) xi,      xi ~ N(0, 1)
+
+(Euler-Maruyama; exact in distribution for a drift constant over the step),
+with ``length = 2 u3`` (mm), ``flatness = y2 - y1`` (0 for spheres and rods,
+up to 1 for thin discs) and the drift law
+
+``null_point``
+    ``v = k (x_eq(length) - x) + s (y2 - y1)`` with
+    ``x_eq = L ln(length / fine_length) / ln(coarse_length / fine_length)``:
+    each size has its own equilibrium position (the null-point picture of
+    beach grading), coarse pebbles up-beach, fine ones seaward. Without
+    abrasion the stationary density of a pebble is the Gaussian
+    ``exp(-k (x - m)^2 / (2 D))`` restricted to [0, L] with
+    ``m = x_eq + s (y2 - y1) / k``. Segregation number ``Pe = k L^2 / D``
+    (drift across the domain ``k L`` times ``L`` over ``D``); a size's
+    positional spread is ``L / sqrt(Pe)``.
+``uniform_drift``
+    ``v = a ln(length / pivot_length) + s (y2 - y1)``: a drift constant in x,
+    up-beach for pebbles longer than the pivot. Stationary density
+    ``exp(v x / D)`` on [0, L] (coarse pebbles pile against the berm, fine
+    ones against the seaward edge). Segregation number ``Pe = a L / D`` per
+    e-fold of length.
+
+Both stationary densities are ``exp(Phi(x) / D)`` with ``Phi' = v``: the zero-flux
+solution of the Fokker-Planck equation with reflecting walls. The shape term
+(Bluck's shape zones: discs carried further up-beach) only shifts them.
+
+Boundaries: the berm crest ``x = L`` reflects; the seaward edge ``x = 0``
+reflects unless the scene has the ``export`` process (then pebbles with
+``x < 0`` after a step leave the model; a pebble that crossed and came back
+within one step is not exported, an O(sqrt(dt)) effect on the export rate).
+Reflection is the mirror image (weak order 1 for the stationary density).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import prange
+from scipy.special import ndtr
+
+from beachsim.model.process import Context, Process
+from beachsim.model.state import ACTIVE, EXPORTED, U1, U2, U3, X, PebbleState, cell_index, pebble_volume
+
+LAWS = {"null_point": 0, "uniform_drift": 1}
+
+
+@numba.njit(cache=True)
+def drift_velocity(law, p, x, u1, u2, u3):
+    """Drift ``v`` (m per time unit) of a pebble at ``x`` (m) with sorted half-axes (mm).
+
+    ``p`` holds the law's parameters as packed by :func:`law_parameters`.
+    """
+    flat = (u2 - u1) / u3
+    lnl = math.log(2.0 * u3)
+    if law == 0:
+        return p[0] * (p[3] * (lnl - p[1]) * p[2] - x) + p[4] * flat
+    return p[0] * (lnl - p[1]) + p[4] * flat
+
+
+def law_parameters(t: dict, length: float) -> tuple[int, np.ndarray]:
+    """``(law code, packed parameters)`` of a validated ``transport`` section for a domain of ``length`` m."""
+    if t["law"] == "null_point":
+        p = [t["restoring_rate"], math.log(t["fine_length"]),
+             1.0 / math.log(t["coarse_length"] / t["fine_length"]), length, t["shape_drift"]]
+    else:
+        p = [t["drift_speed"], math.log(t["pivot_length"]), 0.0, 0.0, t["shape_drift"]]
+    return LAWS[t["law"]], np.array(p, dtype=float)
+
+
+def segregation_number(t: dict, length: float) -> float:
+    """Dimensionless segregation (Peclet) number of a ``transport`` section: drift across L over diffusion.
+
+    ``k L^2 / D`` for ``null_point``, ``a L / D`` (per e-fold of length) for
+    ``uniform_drift``; ``inf`` when ``D = 0``.
+    """
+    D = t["diffusivity"]
+    drift = t["restoring_rate"] * length if t["law"] == "null_point" else t["drift_speed"]
+    return math.inf if D == 0 else drift * length / D
+
+
+def stationary_cell_probabilities(t: dict, length: float, edges, u1, u2, u3) -> np.ndarray:
+    """Analytic stationary probability of each cell, without abrasion, for pebbles of given half-axes.
+
+    Parameters
+    ----------
+    t : dict
+        Validated ``transport`` section (``diffusivity > 0``).
+    length : float
+        Domain length L, m.
+    edges : (n_cells + 1,) array
+        Cell edges, m, from 0 to L.
+    u1, u2, u3 : (n,) arrays
+        Sorted half-axes of the pebbles, mm (constant without abrasion).
+
+    Returns
+    -------
+    (n, n_cells) array
+        Row i: the stationary distribution of pebble i over the cells,
+        ``exp(Phi(x) / D)`` integrated over each cell (module docstring).
+        The drift is evaluated through :func:`drift_velocity` (at x = 0 it
+        gives ``k m`` for null_point and ``v`` for uniform_drift).
+    """
+    D = t["diffusivity"]
+    if not D > 0:
+        raise ValueError(f"transport.diffusivity must be > 0 for a stationary density; got {D!r}")
+    code, p = law_parameters(t, length)
+    edges = np.asarray(edges, dtype=float)
+    v0 = np.array([drift_velocity(code, p, 0.0, a, b, c) for a, b, c in zip(u1, u2, u3)])
+    if code == 0:
+        k = t["restoring_rate"]
+        m, sd = v0 / k, math.sqrt(D / k)
+        cdf = ndtr((edges[None, :] - m[:, None]) / sd)
+    else:
+        lam = v0 / D
+        # integral of exp(lam x) from 0 to e, shifted by its maximum to avoid overflow
+        shift = np.maximum(lam * length, 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cdf = np.where(np.abs(lam[:, None]) * length > 1e-12,
+                           (np.exp(lam[:, None] * edges[None, :] - shift[:, None])
+                            - np.exp(-shift[:, None])) / lam[:, None],
+                           edges[None, :] * np.exp(-shift[:, None]))
+    mass = np.diff(cdf, axis=1)
+    return mass / mass.sum(axis=1, keepdims=True)
+
+
+@numba.njit(parallel=True, cache=True)
+def _transport_kernel(F, status, cell, n, gens, law, p, D, dt, length, n_cells, reflect_offshore):
+    """One Euler-Maruyama step of every active pebble; stream ``s`` serves the ``s``-th slice."""
+    n_streams = len(gens)
+    sig = math.sqrt(2.0 * D * dt)
+    inv_dx = n_cells / length
+    for s in prange(n_streams):
+        g = gens[s]
+        for i in range(s * n // n_streams, (s + 1) * n // n_streams):
+            if status[i] != ACTIVE:
+                continue
+            x = F[X, i]
+            x += drift_velocity(law, p, x, F[U1, i], F[U2, i], F[U3, i]) * dt + sig * g.standard_normal()
+            # mirror images until inside (more than one only for steps longer than L)
+            while x > length or (x < 0.0 and reflect_offshore):
+                if x > length:
+                    x = 2.0 * length - x
+                else:
+                    x = -x
+            F[X, i] = x
+            cell[i] = cell_index(x, inv_dx, n_cells)
+
+
+class Transport(Process):
+    """Size-selective drift plus random walk (module :mod:`beachsim.model.transport`)."""
+
+    name = "transport"
+    section = "transport"
+    operator = "transport"
+    reads = ("x", "u1", "u2", "u3", "status")
+    writes = ("x", "cell")
+    doc = ("drift by size (and shape) plus a random walk, reflecting at the berm crest and, "
+           "without `export`, at the seaward edge")
+
+    def __init__(self, cfg, ctx: Context):
+        super().__init__(cfg, ctx)
+        self.law, self.p = law_parameters(self.params, ctx.length)
+        self.reflect_offshore = "export" not in ctx.names
+
+    def step(self, state: PebbleState, t: float, dt: float) -> None:
+        _transport_kernel(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
+                          self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
+                          self.reflect_offshore)
+        state.cell_start = None
+
+    def attrs(self) -> dict:
+        return {"segregation_number": segregation_number(self.params, self.ctx.length),
+                "offshore_boundary": "reflecting" if self.reflect_offshore else "absorbing"}
+
+
+@numba.njit(cache=True)
+def export_seaward(F, status, n):
+    """Flag active pebbles with ``x < 0`` as exported; returns their number and volume (mm^3)."""
+    k = 0
+    vol = 0.0
+    for i in range(n):
+        if status[i] == ACTIVE and F[X, i] < 0.0:
+            status[i] = EXPORTED
+            k += 1
+            vol += pebble_volume(F[U1, i], F[U2, i], F[U3, i])
+    return k, vol
+
+
+class Export(Process):
+    """Absorbing offshore boundary: pebbles with x < 0 after transport leave the model."""
+
+    name = "export"
+    section = "export"
+    operator = "transport"
+    reads = ("x", "u1", "u2", "u3", "status")
+    writes = ("status", "exported_volume", "exported_count")
+    doc = "pebbles that crossed x = 0 leave (status exported, volume booked to the exported total)"
+
+    def step(self, state: PebbleState, t: float, dt: float) -> None:
+        k, vol = export_seaward(state.F, state.status, state.n)
+        state.totals["exported_count"] += k
+        state.totals["exported_volume"] += vol
