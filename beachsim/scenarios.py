@@ -280,10 +280,27 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
     ovs = list(overrides)
     if seed is not None:
         ovs.append(f"{_seed_key(kind)}={int(seed)}")
-    for ov in ovs:
-        raw = apply_override(raw, ov)
-        kind, cfg = _validate(raw, f"{src} with --set {ov}", None)
+    if ovs:
+        # validate once after all overrides (one alone may be inconsistent, e.g. a law before its
+        # coefficients); an error on an overridden key names that override
+        for ov in ovs:
+            raw = apply_override(raw, ov)
+        try:
+            kind, cfg = _validate(raw, f"{src} with --set {' --set '.join(ovs)}", None)
+        except ScenarioError as e:
+            key = getattr(e.__cause__, "key", None) or _error_key(str(e))
+            mine = [ov for ov in ovs if key and re.match(re.escape(ov.split("=", 1)[0].strip()) + r"($|[.\[])", key)]
+            if mine:
+                raise ScenarioError(str(e).replace(f"with --set {' --set '.join(ovs)}", f"with --set {mine[-1]}")) \
+                    from e.__cause__
+            raise
     return Scene(name=name, path=path, kind=kind, config=cfg, overrides=ovs, description=desc)
+
+
+def _error_key(msg: str) -> str | None:
+    # "<source>: <dotted key>: <message>" (the form of every schema error)
+    parts = msg.split(": ")
+    return parts[1] if len(parts) > 2 and re.fullmatch(r"[A-Za-z0-9_.\-\[\]]+", parts[1]) else None
 
 
 def _seed_key(kind: str) -> str:
@@ -318,38 +335,35 @@ def config_from_attrs(attrs: Mapping) -> dict | None:
     return None
 
 
-def _flatten(d: Mapping, prefix: str = "") -> dict[str, Any]:
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, Mapping):
-            out.update(_flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
-
-
 def friction_of(attrs: Mapping) -> tuple[str, float, float] | None:
     """``(law, nu_s, nu_r)`` of the scene that wrote a file, or None without friction.
 
-    Reads the stored configuration (any section holding keys ``law``,
-    ``nu_s``, ``nu_r``), or, for the deterministic-flow files, the ``law``,
-    ``nu_s``, ``nu_r`` attributes themselves.
+    Beach files: the stored configuration's ``friction`` section when
+    ``processes`` holds ``"friction"`` (``nu_s = nu_r = None`` means: from
+    ``friction.fixed_point`` by :func:`beachsim.flows.critical_friction`).
+    Experiment files: their ``friction`` section. Single-flow files of
+    :mod:`beachsim.flows`: their ``law``, ``nu_s``, ``nu_r`` attributes.
     """
-    from beachsim.friction import FRICTION_LAWS
-
     cfg = config_from_attrs(attrs)
-    flat = _flatten(cfg) if cfg is not None else dict(attrs)
-    law = next((v for k, v in flat.items() if k.split(".")[-1] == "law" and v in FRICTION_LAWS), None)
-    nus = [v for k, v in flat.items() if k.split(".")[-1] == "nu_s"]
-    nur = [v for k, v in flat.items() if k.split(".")[-1] == "nu_r"]
-    enabled = [v for k, v in flat.items() if k.split(".")[-1] == "enabled" and k.split(".")[0] == "friction"]
-    if law is None or law == "none" or not nus or not nur or (enabled and not enabled[0]):
+    if cfg is not None and "experiment" in cfg:
+        f = cfg.get("friction", {})
+        law, nu_s, nu_r = (f.get("law", "none"), f.get("nu_s"), f.get("nu_r"))
+        point = f.get("fixed_point")
+    elif cfg is not None:
+        if "friction" not in cfg.get("processes", ()):
+            return None
+        f = cfg.get("friction", {})
+        law, nu_s, nu_r, point = f.get("law", "friction10"), f.get("nu_s"), f.get("nu_r"), f.get("fixed_point")
+    else:
+        law, nu_s, nu_r, point = attrs.get("law"), attrs.get("nu_s"), attrs.get("nu_r"), None
+    if law in (None, "none"):
         return None
-    try:
-        nu_s, nu_r = float(nus[0]), float(nur[0])
-    except (TypeError, ValueError):
-        return None
+    if nu_s is None or nu_r is None:
+        if point is None:
+            return None
+        from beachsim.flows import critical_friction
+        nu_s, nu_r = critical_friction(float(point[0]), float(point[1]), law=str(law))
+    nu_s, nu_r = float(nu_s), float(nu_r)
     if nu_s == 0 and nu_r == 0:
         return None
     return str(law), nu_s, nu_r

@@ -154,46 +154,68 @@ def size_histograms(ds: xr.Dataset, *, zones: int | Sequence[float] = 3,
     return fig
 
 
-def shape_trajectories(ds: xr.Dataset, *, max_pebbles: int = 50) -> Figure:
-    """Trajectories of the snapshot pebbles in the (y1, y2) plane (start: circle, end: square)."""
-    v1, v2 = _snapshot_vars(ds)
-    y1 = ds[v1]
-    y2 = ds[v2]
-    pdim = [d for d in y1.dims if d != y1.dims[0]][0]
-    fig = Figure(figsize=(5.5, 5.5), layout="constrained")
-    ax = fig.subplots()
-    draw_zingg_frame(ax)
-    n = min(y1.sizes[pdim], max_pebbles)
-    for k in range(n):
-        a = y1.isel({pdim: k}).values
-        b = y2.isel({pdim: k}).values
-        ok = np.isfinite(a) & np.isfinite(b)
-        if not ok.any():
-            continue
-        (line,) = ax.plot(a[ok], b[ok], lw=1.0, alpha=0.8, gid="trajectory")
-        ax.plot(a[ok][0], b[ok][0], "o", ms=3, color=line.get_color())
-        ax.plot(a[ok][-1], b[ok][-1], "s", ms=3, color=line.get_color())
-    mark_fixed_points(ax, scene_fixed_points(ds))
-    ax.set_title(f"(y1, y2) trajectories of {n} tracked pebbles\n(circle: first snapshot, square: last)",
-                 fontsize=9)
-    fig.suptitle(_title(ds, ""), fontsize=10)
-    return fig
+def snapshot_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per-pebble (y1, y2) over the snapshots, from the ragged snapshot arrays of a beach output.
 
+    The model stores snapshots as a CF contiguous ragged array:
+    ``snapshot_time`` and ``snapshot_count`` over ``snapshot`` and
+    ``pebble_id``, ``pebble_u1..u3`` over ``obs`` (snapshot k holds the next
+    ``snapshot_count[k]`` observations).
 
-def _snapshot_vars(ds: xr.Dataset) -> tuple[str, str]:
-    for a, b in (("snapshot_y1", "snapshot_y2"), ("pebble_y1", "pebble_y2")):
-        if a in ds and b in ds:
-            return a, b
-    raise ValueError("shape_trajectories needs per-pebble snapshots (variables snapshot_y1, snapshot_y2 over "
-                     "(snapshot time, pebble)); enable output snapshots in the scene")
+    Returns
+    -------
+    times : (n_snap,) array
+    ids : (n_pebbles,) array of the pebble ids seen in any snapshot, sorted
+    y1, y2 : (n_snap, n_pebbles) arrays, NaN where a pebble is absent
+    """
+    require(ds, ["snapshot_time", "snapshot_count", "pebble_id", "pebble_u1", "pebble_u2", "pebble_u3"],
+            "shape_trajectories (per-pebble snapshots: set output.snapshot_times in the scene)")
+    counts = np.asarray(ds.snapshot_count.values, dtype=np.int64)
+    pid = np.asarray(ds.pebble_id.values)
+    u1, u2, u3 = (np.asarray(ds[v].values, dtype=float) for v in ("pebble_u1", "pebble_u2", "pebble_u3"))
+    if counts.sum() != pid.size:
+        raise ValueError(f"snapshot_count sums to {counts.sum()} but there are {pid.size} observations")
+    ids = np.unique(pid)
+    col = np.searchsorted(ids, pid)
+    row = np.repeat(np.arange(counts.size), counts)
+    y1 = np.full((counts.size, ids.size), np.nan)
+    y2 = np.full((counts.size, ids.size), np.nan)
+    y1[row, col] = u1 / u3
+    y2[row, col] = u2 / u3
+    return np.asarray(ds.snapshot_time.values, dtype=float), ids, y1, y2
 
 
 def has_snapshots(ds: xr.Dataset) -> bool:
-    try:
-        _snapshot_vars(ds)
-        return True
-    except ValueError:
-        return False
+    return "pebble_id" in ds and "snapshot_count" in ds and ds.sizes.get("obs", 0) > 0
+
+
+def shape_trajectories(ds: xr.Dataset, *, max_pebbles: int = 40) -> Figure:
+    """Trajectories of snapshot pebbles in the (y1, y2) plane (circle: first seen, square: last seen).
+
+    At most ``max_pebbles`` pebbles are drawn, chosen evenly among those seen
+    in the most snapshots (deterministic, so the figure is reproducible).
+    """
+    times, ids, y1, y2 = snapshot_table(ds)
+    seen = np.isfinite(y1).sum(axis=0)
+    order = np.argsort(-seen, kind="stable")
+    pick = order[:max_pebbles] if ids.size <= max_pebbles else \
+        order[np.linspace(0, min(ids.size, 4 * max_pebbles) - 1, max_pebbles).round().astype(int)]
+    fig = Figure(figsize=(5.8, 5.8), layout="constrained")
+    ax = fig.subplots()
+    draw_zingg_frame(ax)
+    for k in pick:
+        ok = np.isfinite(y1[:, k])
+        (line,) = ax.plot(y1[ok, k], y2[ok, k], lw=1.0, alpha=0.8, gid="trajectory")
+        ax.plot(y1[ok, k][0], y2[ok, k][0], "o", ms=3, color=line.get_color())
+        ax.plot(y1[ok, k][-1], y2[ok, k][-1], "s", ms=3, color=line.get_color())
+    fps = scene_fixed_points(ds)
+    mark_fixed_points(ax, fps)
+    if fps:
+        ax.legend(loc="lower right", fontsize=7)
+    ax.set_title(f"(y1, y2) of {len(pick)} tracked pebbles over {times.size} snapshots, "
+                 f"t = {times[0]:.3g} .. {times[-1]:.3g}\n(circle: first seen, square: last seen)", fontsize=9)
+    fig.suptitle(_title(ds, "pebble trajectories"), fontsize=10)
+    return fig
 
 
 def scene_fixed_points(ds: xr.Dataset) -> list[tuple[float, float, str]]:

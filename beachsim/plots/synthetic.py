@@ -9,8 +9,9 @@ dims ``time``, ``x`` (cell centres, m, with ``x_bounds``), ``length_bin``
 ``count``, ``volume``, ``sand_volume``, ``mean_length``, ``mean_y1``,
 ``mean_y2`` over (time, x), ``size_distribution`` (time, x, length_bin),
 ``shape_distribution`` (time, x, y1_bin, y2_bin), ``zingg_fraction`` (time,
-x, zingg_class), domain totals over time and optional per-pebble snapshots
-``snapshot_y1/y2/y3`` (snapshot_time, pebble).
+x, zingg_class), domain totals over time and optional per-pebble snapshots as a
+CF contiguous ragged array (``snapshot_time``, ``snapshot_count`` over
+``snapshot``; ``pebble_id``, ``pebble_u1..u3`` over ``obs``).
 """
 from __future__ import annotations
 
@@ -115,17 +116,28 @@ def synthetic_beach_dataset(*, n_x: int = 16, n_time: int = 5, per_cell: int = 3
         attrs={"title": "synthetic beach dataset (not a simulation)", "seed": seed, "scene": "synthetic"},
     )
     if snapshots:
+        # CF contiguous ragged array over obs, as the model's writer stores snapshots
         n_p = 12
         a = rng.uniform(0.15, 0.95, n_p)
         b = rng.uniform(0.15, 0.95, n_p)
         y1s, y2s = np.minimum(a, b), np.maximum(a, b)
-        w = np.linspace(0, 1, n_time)[:, None]
-        ds["snapshot_y1"] = (("snapshot_time", "pebble"), y1s + (target[0] - y1s) * w ** 0.7,
-                             {"units": "1", "long_name": "box ratio y1 of tracked pebbles"})
-        ds["snapshot_y2"] = (("snapshot_time", "pebble"), np.maximum(y2s + (target[1] - y2s) * w ** 0.7,
-                                                                    y1s + (target[0] - y1s) * w ** 0.7),
-                             {"units": "1", "long_name": "box ratio y2 of tracked pebbles"})
-        ds["snapshot_y3"] = (("snapshot_time", "pebble"), np.outer(1.0 - 0.5 * w[:, 0], rng.uniform(5, 20, n_p)),
-                             {"units": "mm", "long_name": "size u3 of tracked pebbles"})
-        ds = ds.assign_coords(snapshot_time=("snapshot_time", t, {"units": "1"}))
+        u3s = rng.uniform(5, 20, n_p)
+        ids, u1, u2, u3, counts = [], [], [], [], []
+        for k in range(n_time):
+            w = (k / max(n_time - 1, 1)) ** 0.7
+            alive = np.arange(n_p - k)  # one pebble fewer per snapshot: ground to sand
+            p1 = y1s + (target[0] - y1s) * w
+            p2 = np.maximum(y2s + (target[1] - y2s) * w, p1)
+            size = u3s * (1.0 - 0.5 * w)
+            ids.append(alive + 100)
+            u3.append(size[alive])
+            u1.append((p1 * size)[alive])
+            u2.append((p2 * size)[alive])
+            counts.append(alive.size)
+        obs = {"pebble_id": np.concatenate(ids), "pebble_u1": np.concatenate(u1),
+               "pebble_u2": np.concatenate(u2), "pebble_u3": np.concatenate(u3)}
+        for k, v in obs.items():
+            ds[k] = ("obs", v, {"units": "1" if k == "pebble_id" else "mm"})
+        ds["snapshot_time"] = ("snapshot", t, {"units": "1", "long_name": "model time"})
+        ds["snapshot_count"] = ("snapshot", np.array(counts), {"sample_dimension": "obs", "units": "1"})
     return ds

@@ -6,14 +6,16 @@ triangle ``0 < y1 <= y2 <= 1``. Zingg's classes use ``I/L = y2`` and
 ``S/I = y1/y2`` with the usual 2/3 thresholds, so in this plane the class
 boundaries are the horizontal ``y2 = 2/3`` and the ray ``y1 = (2/3) y2``:
 
-============  ==========  ==========
+============  ==========  ===========
 class         I/L = y2    S/I = y1/y2
-============  ==========  ==========
-disc          > 2/3       < 2/3
-equant        > 2/3       > 2/3
+============  ==========  ===========
+disc          >= 2/3      < 2/3
+equant        >= 2/3      >= 2/3
 blade         < 2/3       < 2/3
-rod           < 2/3       > 2/3
-============  ==========  ==========
+rod           < 2/3       >= 2/3
+============  ==========  ===========
+
+(the same convention as the beach model's diagnostics).
 """
 from __future__ import annotations
 
@@ -68,9 +70,9 @@ def zingg_class(y1, y2):
     y1 = np.asarray(y1, dtype=float)
     y2 = np.asarray(y2, dtype=float)
     t = ZINGG_THRESHOLD
-    flat = y2 > t
-    round_ = y1 > t * y2
-    out = np.where(flat, np.where(round_, "equant", "disc"), np.where(round_, "rod", "blade"))
+    broad = y2 >= t          # I/L >= 2/3
+    thick = y1 >= t * y2     # S/I >= 2/3
+    out = np.where(broad, np.where(thick, "equant", "disc"), np.where(thick, "rod", "blade"))
     return out.astype(object)
 
 
