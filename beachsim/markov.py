@@ -62,7 +62,7 @@ ON_LARGE_STEP = ("split", "raise")
 #: the default reading of the sigma rule (see docs/markov.md for why)
 DEFAULT_SIGMA_RULE = "max_sequential"
 #: default amount of shape evolution at which :func:`convergence_metric` is evaluated (time/mm)
-TAU_EVAL = 0.5
+TAU_EVAL = 0.3
 #: ``left_reason`` codes of the dataset
 LEFT_REASONS = {IN_PROCESS: "in_process", LEFT_VANISHED: "vanished", LEFT_OMITTED: "omitted"}
 
@@ -462,10 +462,12 @@ def convergence_metric(ds: xr.Dataset, target=(0.5, 0.8), tau: float | None = No
     evaluated at the moment its own ``tau`` reaches the given value
     (:func:`pebble_states_at_tau`) and the measure is
     :func:`beachsim.metrics.shape_distance` over the pebbles that reached it
-    while in the process. Default ``tau`` is :data:`TAU_EVAL` = 0.5: the
-    deterministic self-dual flow at the friction10 attractor (0.5, 0.8)
-    contracts by ``exp(-6.26 tau)`` (its slowest eigenvalue), i.e. by a factor
-    ~23 at 0.5, while the pebbles are still ~50-100x larger than sand from a 10 mm start.
+    while in the process. Default ``tau`` is :data:`TAU_EVAL` = 0.3: the
+    deterministic self-dual flow with friction10 at the critical coefficients
+    of (0.5, 0.8) takes the experiments' start (0.3, 0.6) from distance 0.28 to
+    0.007 by then, while a 10 mm pebble is still ~15x larger than at the start
+    of its last tenth of life; later, segregated populations have thinned to a
+    few pebbles (``docs/markov.md``).
 
     Returns NaN when no pebble reached ``tau``; use :func:`convergence_summary`
     for the survivor counts, which should be reported beside the value.
