@@ -202,14 +202,46 @@ def _write_atomic(ds, out: Path) -> None:
     os.replace(tmp, out)
 
 
+class _BeachMonitor:
+    """The ``stop`` callable handed to the beach driver, which calls it once before every step.
+
+    Besides answering the stop request it draws the progress bar: the k-th
+    call comes after k - 1 completed steps (the driver has no progress hook).
+    """
+
+    def __init__(self, beach, progress: Progress, stop: StopRequest):
+        t = beach.config["time"]
+        self.beach, self.progress, self.stop = beach, progress, stop
+        self.dt = t["dt"]
+        self.n_steps = max(1, int(math.ceil(t["t_end"] / self.dt - 1e-9)))
+        self.calls = 0
+
+    def __call__(self) -> bool:
+        done = self.calls
+        self.calls += 1
+        st = self.beach.state
+        self.progress(done, self.n_steps, t=done * self.dt, alive=None if st is None else int(st.n))
+        return self.stop()
+
+    def finish(self) -> None:
+        st = self.beach.state
+        self.progress(self.n_steps, self.n_steps, t=self.n_steps * self.dt,
+                      alive=None if st is None else int(st.n), force=True)
+
+
 def _run_beach(sc, out: Path, progress, stop):
     try:
         from beachsim.model import Beach
     except ImportError as e:
         raise InvalidInput(f"{sc.name}: beach scenes need the beach model (beachsim.model): {e}") from None
+    beach = Beach(sc.config, source=str(sc.path or sc.name))
     out.parent.mkdir(parents=True, exist_ok=True)
-    beach = Beach(sc.config)
-    return beach.run(out=out, progress=progress, stop=stop)
+    mon = _BeachMonitor(beach, progress, stop)
+    ds = beach.run(out, stop=mon)
+    if not stop():
+        mon.finish()
+    ds.attrs.setdefault("scene", sc.name)
+    return ds
 
 
 def run_summary(ds, sc, wall: float) -> list[str]:
@@ -217,8 +249,9 @@ def run_summary(ds, sc, wall: float) -> list[str]:
     import numpy as np
 
     a = ds.attrs
+    stopped = int(a.get("interrupted", 0)) or a.get("run_status") == "interrupted"
     lines = [f"scene {sc.name} ({sc.kind}), seed {a.get('seed', '?')}, wall time {wall:.1f} s"
-             + (", INTERRUPTED" if int(a.get("interrupted", 0)) else "")]
+             + (", INTERRUPTED" if stopped else "")]
     if sc.kind == "beach":
         t = ds.time.values
         lines.append(f"{t.size} output times, t = {t[0]:g} .. {t[-1]:g}")

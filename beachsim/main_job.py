@@ -1,61 +1,69 @@
-"""The project's main job (``make run``).
+"""The project's main job (``make run``): the ``combined`` scene and its figures.
 
-Until the beach model exists this runs a deterministic-flow demo: the two
-steady-state trajectories of the paper's Figure 2 (Type I and Type II) and the
-self-dual frictional flow towards the attractor at (0.5, 0.8), written as a
-netCDF trajectory file and a PNG in ``outputs/``.
+Runs ``scenarios/combined.toml`` (size-selective transport + abrasion +
+friction) exactly as ``beachsim run combined --plot`` would, writing
+``outputs/combined.nc`` and ``outputs/figures/combined_*.png``; about ten
+seconds here, numba compilation included.
+
+``python -m beachsim.main_job --readme`` also runs ``pure_abrasion`` and
+``pure_transport`` and regenerates the README's comparison image
+``docs/figures/readme_comparison.png`` (about half a minute).
 """
 from __future__ import annotations
 
+import argparse
 import os
+import sys
 from pathlib import Path
 
-import numpy as np
+README_SCENES = ("pure_abrasion", "pure_transport", "combined")
+README_FIGURE = Path("docs") / "figures" / "readme_comparison.png"
 
 
-def main(out_dir: str | os.PathLike = "outputs") -> list[Path]:
+def readme_figure(out_dir: str | os.PathLike = "outputs", figure: str | os.PathLike = README_FIGURE,
+                  *, quiet: bool = True) -> Path:
+    """Run the three comparison scenes (if their outputs are missing) and write the README image."""
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import xarray as xr
 
-    from beachsim import flows
+    from beachsim.cli import main as cli
+    from beachsim.plots.compare import compare_summary
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    nu_s, nu_r = flows.critical_friction(0.5, 0.8, "friction10")
-    runs = {
-        "type_I": flows.steady_state((0.278, 0.329, 1.0), (1.0, 1.0, 0.5)),
-        "type_II": flows.steady_state((0.83, 0.91, 1.0), (1.0, 1.0, 0.1)),
-        "self_dual_friction": flows.self_dual((0.3, 0.45, 1.0), nu_s=nu_s, nu_r=nu_r),
-    }
-    paths = []
-    for name, ds in runs.items():
-        p = out / f"flow_{name}.nc"
-        ds.to_netcdf(p)
-        paths.append(p)
-    fig, ax = plt.subplots(figsize=(5.5, 5))
-    t = np.linspace(0, 1, 50)
-    ax.plot(t, t, "k-", lw=0.8)
-    ax.plot([0, 1], [1, 1], "k-", lw=0.8)
-    for name, ds in runs.items():
-        ax.plot(ds.y1, ds.y2, label=name.replace("_", " "))
-        ax.plot(ds.y1[0], ds.y2[0], "ko", ms=3)
-    ax.plot(0.5, 0.8, "r*", ms=10, label=f"attractor (nu_s={nu_s:.3f}, nu_r={nu_r:.3f})")
-    ax.plot(1, 1, "ks", ms=5)
-    ax.annotate("S", (1, 1), xytext=(0.96, 0.93))
-    ax.set(xlabel="y1 = u1/u3", ylabel="y2 = u2/u3", xlim=(0, 1.02), ylim=(0, 1.02),
-           title="Box-equation trajectories in the Zingg triangle")
-    ax.legend(loc="lower right", fontsize=8)
-    p = out / "flows_demo.png"
-    fig.savefig(p, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    paths.append(p)
-    for p in paths:
-        print(f"wrote {p}")
-    return paths
+    dss = []
+    for name in README_SCENES:
+        p = out / f"{name}.nc"
+        if not p.is_file():
+            code = cli(["run", name, "--out", str(p)] + (["--quiet"] if quiet else []))
+            if code != 0:
+                raise RuntimeError(f"beachsim run {name} failed with exit code {code}")
+        dss.append(xr.load_dataset(p))
+    fig = compare_summary(dss, ["pure abrasion (no transport)", "pure transport (no abrasion)",
+                                "combined (transport + abrasion)"])
+    fig_path = Path(figure)
+    fig_path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(fig_path, dpi=80)
+    return fig_path
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the combined scene into ``outputs/``; returns the exit code of the run."""
+    ap = argparse.ArgumentParser(prog="python -m beachsim.main_job", description=__doc__.splitlines()[0])
+    ap.add_argument("--out-dir", default="outputs", help="where the netCDF file and figures go")
+    ap.add_argument("--readme", action="store_true", help="also regenerate docs/figures/readme_comparison.png")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    from beachsim.cli import main as cli
+
+    out = Path(args.out_dir)
+    argv_run = ["run", "combined", "--out", str(out / "combined.nc"), "--plot", "--figures", str(out / "figures")]
+    code = cli(argv_run + (["--quiet"] if args.quiet else []))
+    if code == 0 and args.readme:
+        print(f"wrote {readme_figure(out, quiet=args.quiet)}")
+    return code
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

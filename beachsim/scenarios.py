@@ -323,7 +323,7 @@ def list_scenes() -> list[tuple[str, str, str]]:
 # ------------------------------------------------------------------ configuration in output files
 def config_from_attrs(attrs: Mapping) -> dict | None:
     """The scene configuration stored in a file's global attributes (JSON), if any."""
-    for key in ("config", "scene_config", "configuration"):
+    for key in ("config_json", "config", "scene_config", "configuration"):
         v = attrs.get(key)
         if isinstance(v, str):
             try:
@@ -515,7 +515,7 @@ def _exp_check(k: ExpKey, v, dotted: str, source: str):
             try:
                 out.append(list(check_box(b, f"{dotted}[{i}]")))
             except (ValueError, TypeError) as e:
-                raise ScenarioError(f"{source}: {e}; allowed: {k.allowed()}") from None
+                raise ScenarioError(f"{source}: {dotted}[{i}]: {e}; allowed: {k.allowed()}") from None
         return out
     raise AssertionError(f"unhandled schema type {t}")  # a bug in EXPERIMENT_SCHEMA, not user input
 

@@ -7,11 +7,30 @@ import numpy as np
 import xarray as xr
 
 
-def var_label(da: xr.DataArray, fallback: str | None = None) -> str:
-    """``long_name (units)`` of a variable, for axis and colour-bar labels."""
-    name = da.attrs.get("long_name", fallback or da.name or "")
+_COORD_LABELS = {"x": "cross-shore distance x", "time": "time", "length_bin": "pebble length 2 u3",
+                 "snapshot_time": "time"}
+
+
+def var_label(da: xr.DataArray, fallback: str | None = None, *, max_len: int = 44) -> str:
+    """``long_name (units)`` of a variable, for axis and colour-bar labels.
+
+    Coordinates get short fixed names; a long_name longer than ``max_len``
+    characters is replaced by the variable name so labels fit their axes.
+    """
+    key = str(da.name) if da.name is not None else ""
+    name = _COORD_LABELS.get(key) or da.attrs.get("long_name", fallback or key)
+    if len(name) > max_len:
+        name = fallback or key
     units = da.attrs.get("units")
+    if key in ("time", "snapshot_time") and units in (None, "", "1"):
+        return "time (model time units)"
     return f"{name} ({units})" if units not in (None, "", "1") else str(name)
+
+
+def wrap_title(text: str, width: int = 90) -> str:
+    """Wrap a (scene) title onto lines of at most ``width`` characters."""
+    import textwrap
+    return "\n".join(textwrap.wrap(text, width)) if len(text) > width else text
 
 
 def require(ds: xr.Dataset, names: Sequence[str], what: str) -> None:

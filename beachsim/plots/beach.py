@@ -18,7 +18,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from beachsim.plots._common import edges, require, time_index, time_label, var_label, zone_masks
+from beachsim.plots._common import edges, require, time_index, time_label, var_label, wrap_title, zone_masks
 from beachsim.plots.zingg import draw_zingg_frame, mark_fixed_points
 
 HOVMOLLER_VARS = ("mean_length", "mean_y1", "mean_y2")
@@ -214,7 +214,7 @@ def shape_trajectories(ds: xr.Dataset, *, max_pebbles: int = 40) -> Figure:
         ax.legend(loc="lower right", fontsize=7)
     ax.set_title(f"(y1, y2) of {len(pick)} tracked pebbles over {times.size} snapshots, "
                  f"t = {times[0]:.3g} .. {times[-1]:.3g}\n(circle: first seen, square: last seen)", fontsize=9)
-    fig.suptitle(_title(ds, "pebble trajectories"), fontsize=10)
+    fig.suptitle(_title(ds, "pebble trajectories", 60), fontsize=10)
     return fig
 
 
@@ -240,11 +240,11 @@ def scene_fixed_points(ds: xr.Dataset) -> list[tuple[float, float, str]]:
         return []
 
 
-def _title(ds: xr.Dataset, what: str) -> str:
+def _title(ds: xr.Dataset, what: str, width: int = 80) -> str:
     scene = ds.attrs.get("scene") or ds.attrs.get("scene_name") or ds.attrs.get("title", "")
     seed = ds.attrs.get("seed")
     bits = [str(scene)] if scene else []
     if seed is not None:
         bits.append(f"seed {seed}")
     head = ", ".join(bits)
-    return f"{head}: {what}" if head and what else head or what
+    return wrap_title(f"{head}: {what}" if head and what else head or what, width)

@@ -132,8 +132,8 @@ def compare_summary(datasets: Sequence[xr.Dataset], labels: Sequence[str] | None
     _check(datasets, "compare_summary")
     labels = run_labels(datasets, labels)
     n = len(datasets)
-    fig = Figure(figsize=(4.2 * n, 12), layout="constrained")
-    axes = np.atleast_2d(fig.subplots(4, n, squeeze=False))
+    fig = Figure(figsize=(4.2 * n, 14.5), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(4, n, squeeze=False, gridspec_kw={"height_ratios": (1, 1, 1.45, 1.45)}))
     lmax = max(float(np.nanmax(ds.mean_length.values)) if np.isfinite(ds.mean_length.values).any() else 1.0
                for ds in datasets)
     for c, (ds, lab) in enumerate(zip(datasets, labels)):
@@ -149,7 +149,7 @@ def compare_summary(datasets: Sequence[xr.Dataset], labels: Sequence[str] | None
             ax.plot(x, ds[var].isel(time=0), ls, color="0.6", lw=0.9)
             ax.plot(x, ds[var].isel(time=i), ls, color="tab:red", lw=1.6, label=f"{var[-2:]}, {time_label(ds, i)}")
         ax.set(ylim=(0, 1), xlabel=var_label(ds.x, "x"), ylabel="mean box ratio",
-               title="mean shape: y1 solid, y2 dashed (grey: start)")
+               title="mean y1 (solid), y2 (dashed); grey: start")
         ax.legend(fontsize=7)
         if "shape_distribution" in ds:
             xe = edges(ds, "x")
