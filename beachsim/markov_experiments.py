@@ -296,3 +296,22 @@ def deterministic_distance(center=SEGREGATION_CENTER, tau: float = TAU_EVAL, *, 
     y1 = np.interp(tau, tt, ds["y1"].values)
     y2 = np.interp(tau, tt, ds["y2"].values)
     return shape_distance([y1], [y2], target)
+
+
+def path_deviation(ds: xr.Dataset, pebble: int, ref: xr.Dataset) -> float:
+    """Largest distance in the Zingg plane from ``pebble``'s path to the polyline of ``ref`` (a flows dataset).
+
+    Compares the *curves*, not the timing: how closely the stochastic path
+    follows the deterministic trajectory from the same start.
+    """
+    t1, t2 = _track(ds, pebble)
+    p = np.column_stack([t1, t2])
+    q = np.column_stack([ref["y1"].values, ref["y2"].values])
+    a, b = q[:-1], q[1:]
+    ab = b - a
+    L2 = np.maximum((ab ** 2).sum(axis=1), 1e-300)
+    # distance of every point to every segment, then the nearest segment
+    w = np.clip(((p[:, None, :] - a[None]) * ab[None]).sum(-1) / L2[None], 0.0, 1.0)
+    near = a[None] + w[..., None] * ab[None]
+    d = np.sqrt(((p[:, None, :] - near) ** 2).sum(-1)).min(axis=1)
+    return float(d.max())
