@@ -288,9 +288,14 @@ def run_summary(ds, sc, wall: float) -> list[str]:
                              + (f" {st[i]}" if st else "") for i, r in enumerate(ds.run.values))
             lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, nu_r={float(a.get('nu_r', 0)):.4g}")
             lines.append(f"final (y1, y2): {ends}")
-        for k in ("summary",):
-            if k in a:
-                lines.append(str(a[k]))
+        if "sigma" in ds.dims and "metric" in ds:
+            lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, "
+                         f"nu_r={float(a.get('nu_r', 0)):.4g}; measure at tau = {float(a.get('tau', np.nan)):g}")
+            with np.errstate(all="ignore"):
+                med = np.nanmedian(ds["metric"].values, axis=1)
+                surv = np.nanmedian(ds["n_reached"].values, axis=1)
+            lines.append("sigma: " + ", ".join(f"{s:g}: {m:.3g} ({int(n)} left)"
+                                               for s, m, n in zip(ds.sigma.values, med, surv)))
     return lines
 
 

@@ -55,7 +55,7 @@ def _fig1(quick: bool):
 
 def _fig2a(quick: bool):
     from beachsim.plots.paper_flows import PAPER_STEADY_STATE, fig2a_steady_state
-    tag = "_".join(f"{k.replace('_', '')}-y{_fmt(y[0])}-{_fmt(y[1])}-z3{_fmt(z[2])}"
+    tag = "_".join(f"{k.replace('_', '')}-y{_fmt(y[0])}-{_fmt(y[1])}-r{_fmt(z[2])}mm"
                    for k, (y, z) in PAPER_STEADY_STATE.items())
     return [(f"fig2a_steady_state_{tag}", fig2a_steady_state())]
 
@@ -93,7 +93,7 @@ def _markov(panel: str, names: tuple[str, ...], tag: str):
     def make(quick: bool):
         f = _optional("beachsim.markov_plots", names)
         fig = f(quick=quick) if _accepts(f, "quick") else f()
-        return [(f"fig{panel}_{tag}", fig)]
+        return [(f"fig{panel}_{tag() if callable(tag) else tag}", fig)]
     return make
 
 
@@ -113,13 +113,12 @@ FIGURES: dict[str, tuple[str, Callable]] = {
     "fig3": ("bracketing conditions (collisional; self-dual with friction)", _fig3),
     "fig5a": ("self-dual flow with friction10: stable attractor at (0.5, 0.8)", _fig5("friction10", "5a")),
     "fig5b": ("self-dual flow with friction_multi: saddle at (0.5, 0.8)", _fig5("friction_multi", "5b")),
-    "fig6a": ("4-body steady-state U-turn", _markov("6a", ("figure_6a", "fig6a", "fig6a_uturn"), "4body_uturn")),
-    "fig6b": ("9-body self-dual collisional run", _markov("6b", ("figure_6b", "fig6b", "fig6b_nine_body"),
-                                                          "9body_self_dual")),
+    "fig6a": ("4-body steady-state U-turn", _markov("6a", ("fig6a_uturn",), "4body_uturn")),
+    "fig6b": ("9-body self-dual collisional run", _markov("6b", ("fig6b_nine_body",), "9body_self_dual")),
     "fig7": ("splitting of two almost identical pebbles (N = 2)",
-             _markov("7", ("figure_7", "fig7", "fig7_splitting"), f"splitting_fp{TARGET[0]}-{TARGET[1]}")),
-    "fig8": ("segregation: convergence against sigma", _markov("8", ("figure_8", "fig8", "fig8_sigma_sweep"),
-                                                               f"sigma_sweep_fp{TARGET[0]}-{TARGET[1]}")),
+             _markov("7", ("fig7_splitting",), lambda: f"splitting_{_fp_tag('friction10')}")),
+    "fig8": ("segregation: convergence against sigma", _markov("8", ("fig8_sigma_sweep",),
+                                                               lambda: f"sigma_sweep_{_fp_tag('friction10')}")),
 }
 
 

@@ -387,7 +387,8 @@ class ExpKey:
 
     ``type``: ``"str"``, ``"int"``, ``"float"``, ``"float_list"``, ``"str_list"``,
     ``"boxes"`` (a list of ``[y1, y2, y3]``: 0 < y1 <= y2 <= 1, y3 > 0 mm) or
-    ``"point"`` (``[y1, y2]`` in the open Zingg triangle). ``kinds``: the
+    ``"point"`` (``[y1, y2]`` in the open Zingg triangle), ``"sigma_list"``
+    (numbers > 0, ``inf`` allowed). ``kinds``: the
     experiment kinds that use the key (empty: all). ``required``: no default.
     """
 
@@ -410,6 +411,8 @@ class ExpKey:
             return "list of [y1, y2, y3] with 0 < y1 <= y2 <= 1, y3 > 0"
         if self.type == "point":
             return "[y1, y2] with 0 < y1 < y2 < 1"
+        if self.type == "sigma_list":
+            return "list of numbers in (0, inf]"
         if self.type in ("str", "str_list"):
             return "any string" + ("s" if self.type == "str_list" else "")
         lo = "-inf" if self.lo is None else f"{self.lo:g}"
@@ -453,11 +456,22 @@ EXPERIMENT_SCHEMA: dict[str, dict[str, ExpKey]] = {
         "z": ExpKey("boxes", [[1.0, 1.0, 0.5]], "1, 1, mm", "frozen abrader [z1, z2, z3]: one for all pebbles "
                     "or one per pebble", kinds=("steady_state",)),
     },
+    # defaults: those of beachsim.markov_experiments (tests/test_scenarios.py checks they agree)
     "sweep": {
-        "sigmas": ExpKey("float_list", [0.1, 0.2, 0.5, 1.0, 2.0], "1", "omission thresholds sigma", lo=0.0,
+        "sigmas": ExpKey("sigma_list", [float("inf"), 4.0, 2.0, 1.0, 0.5, 0.3, 0.2, 0.1], "1",
+                         "omission thresholds sigma on |log(y3_i / y3_j)| (inf: no omission)", lo=0.0,
                          lo_open=True, kinds=("sigma_sweep",)),
-        "n_seeds": ExpKey("int", 3, "1", "independent runs per sigma", lo=1, hi=1000, kinds=("sigma_sweep",)),
-        "n_pebbles": ExpKey("int", 40, "1", "pebbles per run", lo=2, hi=10 ** 6, kinds=("sigma_sweep",)),
+        "n_seeds": ExpKey("int", 4, "1", "independent runs per sigma (seeds experiment.seed + 0, 1, ...)", lo=1,
+                          hi=1000, kinds=("sigma_sweep",)),
+        "n_pebbles": ExpKey("int", 64, "1", "pebbles per run (almost identical at the start)", lo=2, hi=10 ** 6,
+                            kinds=("sigma_sweep",)),
+        "dt": ExpKey("float", 1e-4, "time per mm", "relative step: dt times the geometric-mean size (a step "
+                     "in shape time)", lo=0.0, hi=0.1, lo_open=True, kinds=("sigma_sweep",)),
+        "tau": ExpKey("float", 0.3, "time per mm", "shape time at which the convergence measure is taken",
+                      lo=0.0, hi=10.0, lo_open=True, kinds=("sigma_sweep",)),
+        "sigma_rule": ExpKey("str", "max_sequential", "-", "reading of the omission rule (docs/markov.md)",
+                             choices=("max_sequential", "max_simultaneous", "nearest_sequential",
+                                      "nearest_simultaneous"), kinds=("sigma_sweep",)),
     },
 }
 
@@ -494,6 +508,16 @@ def _exp_check(k: ExpKey, v, dotted: str, source: str):
         if k.lo is not None and (x < k.lo or (k.lo_open and x == k.lo)) or k.hi is not None and x > k.hi:
             fail("is out of range")
         return x
+    if t == "sigma_list":
+        if not isinstance(v, list) or not v:
+            fail("must be a non-empty list of numbers")
+        out = []
+        for i, x in enumerate(v):
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or x != x or x <= 0:
+                raise ScenarioError(f"{source}: {dotted}[{i}]: must be a number > 0 or inf; got {x!r}; "
+                                    f"allowed: {k.allowed()}")
+            out.append(float(x))
+        return out
     if t == "float_list":
         if not isinstance(v, list) or not v:
             fail("must be a non-empty list of numbers")
@@ -595,9 +619,10 @@ def _exp_relations(c: dict, source: str) -> None:
         if nz not in (1, len(c["pebbles"]["y0"])):
             raise ScenarioError(f"{source}: abrader.z: needs 1 abrader or one per pebble "
                                 f"({len(c['pebbles']['y0'])}); got {nz}")
-    if kind == "sigma_sweep" and f["law"] == "none":
-        raise ScenarioError(f"{source}: friction.law: sigma_sweep tests convergence to the friction's fixed point "
-                            f"and needs a friction law; got 'none'")
+    if kind == "sigma_sweep" and (f["law"] == "none" or f["fixed_point"] is None):
+        raise ScenarioError(f"{source}: friction.fixed_point: sigma_sweep measures convergence to the fixed point "
+                            f"of a friction law: give friction.law and friction.fixed_point (not nu_s, nu_r); got "
+                            f"law={f['law']!r}, fixed_point={f['fixed_point']!r}")
 
 
 def experiment_friction(cfg: Mapping) -> tuple[str, float, float]:
@@ -714,8 +739,36 @@ def run_experiment(scene: Scene, *, progress=None, stop=None) -> "xr.Dataset":
 
 
 def _run_sigma_sweep(scene, attrs, law, nu_s, nu_r, *, progress=None, stop=None):
-    raise ScenarioError(f"{scene.name}: the sigma sweep needs the multi-body process (beachsim.markov), "
-                        "which is not available yet")
+    """The Fig. 8 experiment: :func:`beachsim.markov_experiments.sigma_sweep`, one sigma at a time."""
+    import xarray as xr
+
+    try:
+        from beachsim.markov_experiments import sigma_sweep
+    except ImportError as e:
+        raise ScenarioError(f"{scene.name}: the sigma sweep needs the multi-body process (beachsim.markov): "
+                            f"{e}") from None
+    cfg = scene.config
+    sw = cfg["sweep"]
+    seed = int(cfg["experiment"]["seed"])
+    seeds = [seed + k for k in range(sw["n_seeds"])]
+    parts = []
+    for k, sigma in enumerate(sw["sigmas"]):
+        if stop is not None and stop():
+            attrs["interrupted"] = 1
+            break
+        parts.append(sigma_sweep([sigma], seeds, sigma_rule=sw["sigma_rule"], tau=sw["tau"],
+                                 target=tuple(cfg["friction"]["fixed_point"]), law=law, n=sw["n_pebbles"],
+                                 dt=sw["dt"]))
+        if progress is not None:
+            progress(k + 1, len(sw["sigmas"]))
+    if not parts:
+        raise ScenarioError(f"{scene.name}: stopped before the first sigma finished; nothing to write")
+    ds = xr.concat(parts, "sigma", combine_attrs="override")
+    ds["sigma"].attrs.update(units="1", long_name="omission threshold on |log(y3_i / y3_j)| (inf: none)")
+    ds["metric"].attrs.update(units="1", long_name=f"mean distance to the fixed point at shape time tau = "
+                                                   f"{sw['tau']:g}")
+    ds.attrs.update(attrs)
+    return ds
 
 
 # ------------------------------------------------------------------ documentation
