@@ -291,3 +291,31 @@ def test_schema_markdown_lists_every_key():
             assert f"`{sec}.{k}`" in md
     beach_md = sc.schema_markdown()
     assert "`domain.n_cells`" in beach_md and "`friction.fixed_point`" in beach_md
+
+
+def test_sweep_defaults_are_the_multi_body_experiment_s():
+    from beachsim import markov, markov_experiments as mx
+
+    sw = sc.EXPERIMENT_SCHEMA["sweep"]
+    assert sw["sigmas"].default == list(mx.SIGMAS)
+    assert sw["n_pebbles"].default == mx.SEGREGATION["n"] and sw["dt"].default == mx.SEGREGATION["dt"]
+    assert sw["tau"].default == markov.TAU_EVAL
+    assert set(sw["sigma_rule"].choices) == set(markov.SIGMA_RULES)
+    assert sw["sigma_rule"].default == markov.DEFAULT_SIGMA_RULE
+
+
+def test_sigma_sweep_experiment_layout_and_stop(tmp_path):
+    s = sc.load_scene("paper_sigma_sweep", ["sweep.sigmas=[inf, 0.3]", "sweep.n_seeds=2", "sweep.n_pebbles=16"])
+    ds = sc.run_experiment(s)
+    assert ds.sizes == {"sigma": 2, "seed": 2} and np.isinf(ds.sigma.values[0])
+    assert list(ds.seed.values) == [0, 1] and ds.attrs["law"] == "friction10"
+    ds.to_netcdf(tmp_path / "s.nc")  # inf and the attributes survive netCDF
+    assert np.isinf(xr.load_dataset(tmp_path / "s.nc").sigma.values[0])
+    done = []
+    part = sc.run_experiment(s, progress=lambda k, n: done.append(k), stop=lambda: bool(done))
+    assert part.sizes["sigma"] == 1 and part.attrs["interrupted"] == 1
+    with pytest.raises(ScenarioError, match=r"sweep.sigmas\[0\].*> 0 or inf"):
+        sc.load_scene("paper_sigma_sweep", ["sweep.sigmas=[-1.0]"])
+    with pytest.raises(ScenarioError, match="friction.fixed_point.*sigma_sweep"):
+        sc.load_scene({"experiment": {"kind": "sigma_sweep"},
+                       "friction": {"law": "friction10", "nu_s": 1.0, "nu_r": 1.0}})
