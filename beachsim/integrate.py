@@ -26,7 +26,7 @@ import math
 import numba
 import numpy as np
 
-from beachsim.unified import box_coefficients, max_relative_rate, sort3, unified_rates_any
+from beachsim.unified import box_coefficients, max_relative_rate, pair_rates, sort3, unified_rates_any
 
 _jit = numba.njit(cache=True)
 
@@ -54,11 +54,7 @@ def flow_rhs(mode, s0, s1, s2, s3, s4, s5, b0, c0, nu_s, nu_r, law):
         b, c = box_coefficients(s0, s1, s2)
         d0, d1, d2 = unified_rates_any(s0, s1, s2, b, c, nu_s, nu_r, law)
         return d0, d1, d2, d0, d1, d2
-    bu, cu = box_coefficients(s0, s1, s2)
-    bv, cv = box_coefficients(s3, s4, s5)
-    d0, d1, d2 = unified_rates_any(s0, s1, s2, bv, cv, nu_s, nu_r, law)
-    e0, e1, e2 = unified_rates_any(s3, s4, s5, bu, cu, nu_s, nu_r, law)
-    return d0, d1, d2, e0, e1, e2
+    return pair_rates(s0, s1, s2, s3, s4, s5, nu_s, nu_r, law)
 
 
 @_jit

@@ -100,7 +100,8 @@ def max_relative_rate(u1, u2, u3, d1, d2, d3):
 
 
 @_jit
-def _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
+def pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
+    """F^u of two pebbles abrading each other: ``(du1, du2, du3, dv1, dv2, dv3)``, mm per unit time."""
     bu, cu = box_coefficients(u1, u2, u3)
     bv, cv = box_coefficients(v1, v2, v3)
     a1, a2, a3 = unified_rates_any(u1, u2, u3, bv, cv, nu_s, nu_r, law)
@@ -116,11 +117,11 @@ def _pair_step_k(u1, u2, u3, v1, v2, v3, k, dt, nu_s, nu_r, law, scheme):
              v1 + dt * k[3], v2 + dt * k[4], v3 + dt * k[5])
     else:
         h = 0.5 * dt
-        k2 = _pair_rhs(u1 + h * k[0], u2 + h * k[1], u3 + h * k[2],
+        k2 = pair_rates(u1 + h * k[0], u2 + h * k[1], u3 + h * k[2],
                        v1 + h * k[3], v2 + h * k[4], v3 + h * k[5], nu_s, nu_r, law)
-        k3 = _pair_rhs(u1 + h * k2[0], u2 + h * k2[1], u3 + h * k2[2],
+        k3 = pair_rates(u1 + h * k2[0], u2 + h * k2[1], u3 + h * k2[2],
                        v1 + h * k2[3], v2 + h * k2[4], v3 + h * k2[5], nu_s, nu_r, law)
-        k4 = _pair_rhs(u1 + dt * k3[0], u2 + dt * k3[1], u3 + dt * k3[2],
+        k4 = pair_rates(u1 + dt * k3[0], u2 + dt * k3[1], u3 + dt * k3[2],
                        v1 + dt * k3[3], v2 + dt * k3[4], v3 + dt * k3[5], nu_s, nu_r, law)
         w = dt / 6.0
         n = (u1 + w * (k[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
@@ -159,7 +160,7 @@ def pair_step(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme):
         <= 0 if ``dt`` is too large (callers check with :func:`step_ok`, or use
         :func:`pair_step_substepped`).
     """
-    k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+    k = pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
     return _pair_step_k(u1, u2, u3, v1, v2, v3, k, dt, nu_s, nu_r, law, scheme)
 
 
@@ -172,7 +173,7 @@ def _rate_of(u1, u2, u3, v1, v2, v3, k):
 @_jit
 def pair_time_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
     """Largest relative rate ``|du_i|/u_i`` of either pebble, 1 / time unit."""
-    k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+    k = pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
     return _rate_of(u1, u2, u3, v1, v2, v3, k)
 
 
@@ -198,7 +199,7 @@ def pair_step_substepped(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme, ma
     t = 0.0
     n_sub = 0
     while t < dt:
-        k = _pair_rhs(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+        k = pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
         rate = _rate_of(u1, u2, u3, v1, v2, v3, k)
         remaining = dt - t
         h = remaining
