@@ -238,7 +238,8 @@ def segregation_run(sigma: float | None, *, seed: int = 0, sigma_rule: str = DEF
     y0 = initial_population(n, center=center, shape_spread=shape_spread, size=size,
                             log_size_spread=log_size_spread, seed=seed)
     s = None if sigma is None or not np.isfinite(sigma) else float(sigma)
-    n_steps = int(np.ceil(1.5 * n / 2 * tau / dt)) + 10 * n
+    # an iteration updates 2 pebbles (1 for a copy, probability r); tau_end stops the run first
+    n_steps = int(np.ceil(3.0 * n / (2.0 - r) * tau / dt)) + 10 * n
     return simulate(y0, n_steps=n_steps, dt=dt, nu_s=nu_s, nu_r=nu_r, law=law, draw=draw, r=r, sigma=s,
                     sigma_rule=sigma_rule, seed=seed, record_every=record_every or max(1, n // 2),
                     tau_end=1.05 * tau, target=target)
