@@ -1,18 +1,20 @@
-"""In-cell pairwise abrasion through the unified box flow, and the regroup pass that pairs pebbles.
+"""In-cell pairwise abrasion through the unified box flow: random matching within cells, contiguous pairs.
 
 Each abrasion step
 
-1. **regroup** (:func:`regroup`): the active pebbles are copied, cell by cell,
-   into the spare buffer, each cell's segment in uniformly random order (an
-   inside-out Fisher-Yates shuffle done while scattering, one uniform draw per
-   pebble); pebbles that left during the previous step (status sand or
-   exported, volume already booked) are dropped. Pairs are then neighbours in
-   memory: ``(s, s+1), (s+2, s+3), ...`` in the segment ``s .. e-1`` of a
-   cell, a uniformly random perfect matching of the cell. With an odd count
-   the last pebble of the (random) order is the odd one out: it is not abraded
-   in this step (each pebble sits out with probability ~ 1/n_c in a cell of
-   n_c pebbles);
-2. **abrade** (:func:`_abrade_cells`): every pair is advanced by
+1. **bucket** (:func:`bucket_by_cell`): indices of the active pebbles grouped
+   by cell; pebbles that left during the previous step (status sand or
+   exported, volume already booked) are dropped here;
+2. **pair** (in :func:`_pair_and_abrade`): each cell's indices are put in
+   uniformly random order (Fisher-Yates, one uniform draw per pebble) and
+   neighbours ``(k, k+1), (k+2, k+3), ...`` of that order are the pairs: a
+   uniformly random perfect matching of the cell. The pair is written back
+   *contiguously* into the spare buffer at positions ``k, k+1``, so after the
+   step the state is grouped by cell and the next step reads it almost in
+   order. With an odd count the last pebble of the random order is the odd
+   one out: it is copied unchanged, not abraded in this step (each pebble
+   sits out with probability ~ 1/n_c per step in a cell of n_c pebbles);
+3. **abrade** (same kernel): every pair is advanced by
    ``rate * dt`` of box-equation time by
    :func:`beachsim.unified.pair_step_substepped` (collisional flow plus the
    scene's friction law, each pebble the other's abrader, axes re-sorted).
@@ -23,7 +25,9 @@ Each abrasion step
    goes to the cell's sand too; its partner keeps its state at that moment.
 
 Shape time ``tau`` (integral of dt / u3 over the pebble's abrasion, box
-time) is accumulated per pebble with the multi-body process's definition.
+time; the multi-body process's definition and increment,
+``beachsim.markov_kernel._shape_time_increment``) is accumulated per pebble
+when the scene asks for snapshots, the only output that holds it.
 """
 from __future__ import annotations
 
@@ -43,11 +47,10 @@ ST_SAND, ST_FAIL, ST_SUB, ST_PAIRS = range(4)
 
 
 @numba.njit(cache=True)
-def regroup(F, pid, status, cell, n, Fd, pidd, n_cells, gen, start):
-    """Copy active pebbles into ``(Fd, pidd)`` grouped by cell, random order within each cell.
+def bucket_by_cell(status, cell, n, n_cells, start, idx):
+    """Indices of the active pebbles grouped by cell (stable); ``start`` gets the segment bounds.
 
-    ``start`` (n_cells + 1) receives the segment bounds; ``status`` and
-    ``cell`` are rewritten for the new order. Returns the new count.
+    Returns the number of active pebbles (pebbles that left are dropped here).
     """
     start[:] = 0
     for i in range(n):
@@ -56,72 +59,84 @@ def regroup(F, pid, status, cell, n, Fd, pidd, n_cells, gen, start):
     for c in range(n_cells):
         start[c + 1] += start[c]
     fill = start[:n_cells].copy()
-    nf = F.shape[0]
     for i in range(n):
-        if status[i] != ACTIVE:
-            continue
-        c = cell[i]
-        d = fill[c]
-        # inside-out shuffle: the new pebble takes a uniform slot among the m + 1 so far
-        j = start[c] + int(gen.random() * (d - start[c] + 1))
-        if j > d:
-            j = d
-        if j != d:
-            for r in range(nf):
-                Fd[r, d] = Fd[r, j]
-            pidd[d] = pidd[j]
-        for r in range(nf):
-            Fd[r, j] = F[r, i]
-        pidd[j] = pid[i]
-        fill[c] = d + 1
-    for c in range(n_cells):
-        for k in range(start[c], start[c + 1]):
-            cell[k] = c
-            status[k] = ACTIVE
+        if status[i] == ACTIVE:
+            c = cell[i]
+            idx[fill[c]] = i
+            fill[c] += 1
     return start[n_cells]
 
 
 @numba.njit(parallel=True, cache=True)
-def _abrade_cells(F, status, start, n_cells, h, nu_s, nu_r, law, scheme, max_rel, max_sub, sand,
-                  sand_volume, stats):
-    """Advance every neighbour pair of every cell by box time ``h``; book sand per cell."""
-    for c in prange(n_cells):
-        acc = 0.0
-        n_sand = 0
-        n_fail = 0
-        n_sub = 0
-        n_pairs = 0
-        for i in range(start[c], start[c + 1] - 1, 2):
-            j = i + 1
-            a1, a2, a3 = F[U1, i], F[U2, i], F[U3, i]
-            b1, b2, b3 = F[U1, j], F[U2, j], F[U3, j]
-            v_before = pebble_volume(a1, a2, a3) + pebble_volume(b1, b2, b3)
-            r = pair_step_substepped(a1, a2, a3, b1, b2, b3, h, nu_s, nu_r, law, scheme, max_rel, max_sub, sand)
-            F[U1, i], F[U2, i], F[U3, i] = r[0], r[1], r[2]
-            F[U1, j], F[U2, j], F[U3, j] = r[3], r[4], r[5]
-            F[TAU, i] += _shape_time_increment(h, a3, r[2])
-            F[TAU, j] += _shape_time_increment(h, b3, r[5])
-            va = pebble_volume(r[0], r[1], r[2])
-            vb = pebble_volume(r[3], r[4], r[5])
-            acc += v_before - va - vb
-            n_sub += r[6]
-            n_pairs += 1
-            if r[7] == STEP_TOO_LARGE:
-                n_fail += 1
-            elif r[7] == VANISHED:
-                if r[0] < sand:
-                    status[i] = SAND
-                    acc += va
-                    n_sand += 1
-                if r[3] < sand:
-                    status[j] = SAND
-                    acc += vb
-                    n_sand += 1
-        sand_volume[c] += acc
-        stats[c, ST_SAND] = n_sand
-        stats[c, ST_FAIL] = n_fail
-        stats[c, ST_SUB] = n_sub
-        stats[c, ST_PAIRS] = n_pairs
+def _pair_and_abrade(F, pid, idx, start, n_cells, gens, Fd, pidd, status, cell, h, nu_s, nu_r, law, scheme,
+                     max_rel, max_sub, sand, track_tau, sand_volume, stats):
+    """Shuffle each cell's segment of ``idx``, abrade neighbour pairs, write them contiguously into ``Fd``.
+
+    Stream ``s`` of ``gens`` serves the ``s``-th block of cells (so the result
+    does not depend on the number of threads). ``status`` and ``cell`` are
+    rewritten for the new order; the abraded volume and the pebbles ground to
+    sand are booked to ``sand_volume`` of their cell.
+    """
+    n_streams = len(gens)
+    nf = F.shape[0]
+    for s in prange(n_streams):
+        g = gens[s]
+        for c in range(s * n_cells // n_streams, (s + 1) * n_cells // n_streams):
+            a, e = start[c], start[c + 1]
+            for k in range(e - 1, a, -1):  # Fisher-Yates: a uniformly random order of the cell
+                j = a + int(g.random() * (k - a + 1))
+                if j > k:
+                    j = k
+                idx[k], idx[j] = idx[j], idx[k]
+            acc = 0.0
+            n_sand = n_fail = n_sub = n_pairs = 0
+            for k in range(a, e - 1, 2):
+                p, q = idx[k], idx[k + 1]
+                for r in range(nf):  # the rows the pair step does not produce
+                    if r < U1 or r > U3:
+                        Fd[r, k] = F[r, p]
+                        Fd[r, k + 1] = F[r, q]
+                pidd[k], pidd[k + 1] = pid[p], pid[q]
+                cell[k] = cell[k + 1] = c
+                a1, a2, a3 = F[U1, p], F[U2, p], F[U3, p]
+                b1, b2, b3 = F[U1, q], F[U2, q], F[U3, q]
+                v_before = pebble_volume(a1, a2, a3) + pebble_volume(b1, b2, b3)
+                w = pair_step_substepped(a1, a2, a3, b1, b2, b3, h, nu_s, nu_r, law, scheme, max_rel, max_sub,
+                                         sand)
+                Fd[U1, k], Fd[U2, k], Fd[U3, k] = w[0], w[1], w[2]
+                Fd[U1, k + 1], Fd[U2, k + 1], Fd[U3, k + 1] = w[3], w[4], w[5]
+                if track_tau:
+                    Fd[TAU, k] += _shape_time_increment(h, a3, w[2])
+                    Fd[TAU, k + 1] += _shape_time_increment(h, b3, w[5])
+                va = pebble_volume(w[0], w[1], w[2])
+                vb = pebble_volume(w[3], w[4], w[5])
+                acc += v_before - va - vb
+                n_sub += w[6]
+                n_pairs += 1
+                status[k] = status[k + 1] = ACTIVE
+                if w[7] == STEP_TOO_LARGE:
+                    n_fail += 1
+                elif w[7] == VANISHED:
+                    if w[0] < sand:
+                        status[k] = SAND
+                        acc += va
+                        n_sand += 1
+                    if w[3] < sand:
+                        status[k + 1] = SAND
+                        acc += vb
+                        n_sand += 1
+            if (e - a) % 2 == 1:  # the odd one out (last of the random order) is copied unchanged
+                p = idx[e - 1]
+                for r in range(nf):
+                    Fd[r, e - 1] = F[r, p]
+                pidd[e - 1] = pid[p]
+                cell[e - 1] = c
+                status[e - 1] = ACTIVE
+            sand_volume[c] += acc
+            stats[c, ST_SAND] = n_sand
+            stats[c, ST_FAIL] = n_fail
+            stats[c, ST_SUB] = n_sub
+            stats[c, ST_PAIRS] = n_pairs
 
 
 class StepTooLargeError(ValueError):
@@ -146,6 +161,9 @@ class Abrasion(Process):
         self.scheme = SCHEMES[self.params["scheme"]]
         self.stats = np.zeros((ctx.n_cells, 4), dtype=np.int64)
         self.start = np.zeros(ctx.n_cells + 1, dtype=np.int64)
+        self.idx = np.zeros(0, dtype=np.int64)
+        # shape time is only output in snapshots: accumulate it only then (it costs two logs per pebble)
+        self.track_tau = bool(cfg["output"]["snapshot_times"])
         self.pairs = 0
         self.substeps = 0
 
@@ -154,15 +172,18 @@ class Abrasion(Process):
         self.law, self.nu_s, self.nu_r = law, nu_s, nu_r
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
+        if self.idx.size < state.capacity:
+            self.idx = np.zeros(state.capacity, dtype=np.int64)
+        nc = self.ctx.n_cells
+        state.n = bucket_by_cell(state.status, state.cell, state.n, nc, self.start, self.idx)
         F2, pid2 = state.spare()
-        state.n = regroup(state.F, state.pid, state.status, state.cell, state.n, F2, pid2, self.ctx.n_cells,
-                          self.ctx.rngs["pairing"], self.start)
+        p = self.params
+        _pair_and_abrade(state.F, state.pid, self.idx, self.start, nc, self.ctx.rngs["pairing"], F2, pid2,
+                         state.status, state.cell, p["rate"] * dt, self.nu_s, self.nu_r, self.law, self.scheme,
+                         p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
+                         state.sand_volume, self.stats)
         state.swap(F2, pid2)
         state.cell_start = self.start
-        p = self.params
-        _abrade_cells(state.F, state.status, self.start, self.ctx.n_cells, p["rate"] * dt, self.nu_s, self.nu_r,
-                      self.law, self.scheme, p["max_rel_change"], p["max_substeps"], p["sand_threshold"],
-                      state.sand_volume, self.stats)
         tot = self.stats.sum(axis=0)
         state.totals["sand_count"] += float(tot[ST_SAND])
         self.pairs += int(tot[ST_PAIRS])

@@ -6,7 +6,7 @@ One step of length ``dt`` from ``t``:
 * Strang: ``T(dt/2)``, ``A(dt)``, ``T(dt/2)``;
 
 where ``T`` runs the scene's transport-operator processes in the order
-supply, transport, export, and ``A`` the abrasion process (regroup and
+supply, transport, export, and ``A`` the abrasion process (pairing and
 pairwise abrasion, with friction if the scene has it). An absent operator
 is skipped. Output records are written at ``t = 0``, every
 ``time.output_every`` steps and at the last step; per-pebble snapshots at the
@@ -84,7 +84,7 @@ class Driver:
 
     def _output(self, k):
         t = k * self.dt
-        if self.abrasion is None:  # nothing regroups: drop pebbles that left, from time to time
+        if self.abrasion is None:  # no abrasion step drops pebbles that left: compact here
             self.state.n = compact(self.state.F, self.state.pid, self.state.status, self.state.cell, self.state.n)
         self.writer.write(t, self.diagnostics.record(self.state))
 

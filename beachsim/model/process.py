@@ -42,8 +42,10 @@ class Context:
     dx : float
         Cell width, m.
     rngs : dict
-        ``numpy.random.Generator`` per role (``"initial"``, ``"supply"``,
-        ``"pairing"``) and ``"transport"``: a tuple of :data:`N_STREAMS` generators.
+        ``numpy.random.Generator`` per role: ``"initial"``, ``"supply"``, and
+        for the parallel kernels ``"pairing"`` and ``"transport"``, tuples of
+        :data:`N_STREAMS` generators (stream ``s`` serves the ``s``-th block of
+        cells or pebbles, whatever the number of threads).
     names : tuple of str
         The processes of the scene.
     """
@@ -60,7 +62,7 @@ def make_rngs(seed: int) -> dict:
     ss = np.random.SeedSequence(seed)
     init, supply, pairing, transport = ss.spawn(4)
     return {"initial": np.random.default_rng(init), "supply": np.random.default_rng(supply),
-            "pairing": np.random.default_rng(pairing),
+            "pairing": tuple(np.random.default_rng(s) for s in pairing.spawn(N_STREAMS)),
             "transport": tuple(np.random.default_rng(s) for s in transport.spawn(N_STREAMS))}
 
 

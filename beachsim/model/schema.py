@@ -155,7 +155,8 @@ SCHEMA: dict[str, Any] = {
     "abrasion": {
         "rate": Key("float", 1.0, "1", "box-equation time advanced per model time unit (abrasion speed "
                     "relative to transport)", lo=0.0, lo_open=True),
-        "scheme": Key("str", "rk4", "-", "pair integrator of beachsim.unified", choices=("euler", "rk4")),
+        "scheme": Key("str", "euler", "-", "pair integrator of beachsim.unified (euler: the paper's recursion)",
+                      choices=("euler", "rk4")),
         "max_rel_change": Key("float", 0.05, "1", "largest relative change of a half-axis per sub-step",
                               lo=0.0, hi=0.5, lo_open=True),
         "max_substeps": Key("int", 1000, "1", "sub-steps allowed per pair and step before failing",

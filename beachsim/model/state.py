@@ -2,10 +2,11 @@
 
 One array per variable (never one Python object per pebble). The float
 variables are the rows of one ``(n_float, capacity)`` array so that the
-regroup pass (:mod:`beachsim.model.abrasion`) moves a pebble with one loop;
+abrasion step (:mod:`beachsim.model.abrasion`), which writes pairs
+contiguously into a spare buffer, moves a pebble with one loop;
 the first ``n`` columns are the pebbles in the model, of which those with
 ``status != ACTIVE`` left during the current step (their volume is already
-booked as sand or exported) and are dropped by the next regroup or compaction.
+booked as sand or exported) and are dropped by the next abrasion step or compaction.
 
 Status codes
 ------------
@@ -107,7 +108,7 @@ class PebbleState:
         Domain totals ``sand_count, exported_volume, exported_count,
         supplied_volume, supplied_count`` and ``initial_volume``.
     cell_start : (n_cells + 1,) int64 or None
-        Segment of each cell after a regroup (pebbles ``cell_start[c] ..
+        Segment of each cell after an abrasion step (pebbles ``cell_start[c] ..
         cell_start[c+1]-1`` are in cell ``c``); None when the order is not by cell.
     """
 
@@ -117,7 +118,7 @@ class PebbleState:
         self.pid = np.zeros(capacity, dtype=np.int64)
         self.status = np.zeros(capacity, dtype=np.int8)
         self.cell = np.zeros(capacity, dtype=np.int64)
-        self._spare = None  # second buffer, allocated on first regroup
+        self._spare = None  # second buffer, allocated on first use
         self.n = 0
         self.next_pid = 0
         self.sand_volume = np.zeros(n_cells)

@@ -30,10 +30,12 @@ solution of the Fokker-Planck equation with reflecting walls. The shape term
 (Bluck's shape zones: discs carried further up-beach) only shifts them.
 
 Boundaries: the berm crest ``x = L`` reflects; the seaward edge ``x = 0``
-reflects unless the scene has the ``export`` process (then pebbles with
-``x < 0`` after a step leave the model; a pebble that crossed and came back
-within one step is not exported, an O(sqrt(dt)) effect on the export rate).
-Reflection is the mirror image (weak order 1 for the stationary density).
+reflects unless the scene has the ``export`` process; then pebbles that
+crossed it leave the model: those with ``x < 0`` after a step, and those whose
+path crossed and came back within the step, detected with the Brownian-bridge
+crossing probability ``exp(-x0 x1 / (D dt))`` (without it the export rate of
+a discretely monitored wall is biased by O(sqrt(dt))). Reflection is the
+mirror image (weak order 1 for the stationary density).
 """
 from __future__ import annotations
 
@@ -148,6 +150,12 @@ def _transport_kernel(F, status, cell, n, gens, law, p, D, dt, length, n_cells, 
                     x = 2.0 * length - x
                 else:
                     x = -x
+            if not reflect_offshore and x >= 0.0:
+                # Brownian bridge: a path from x0 to x may have crossed 0 within the step, with
+                # probability exp(-x0 x / (D dt)) whatever the drift; such a pebble is put outside
+                x0 = F[X, i]
+                if x0 * x < 20.0 * D * dt and g.random() < math.exp(-x0 * x / (D * dt)):
+                    x = -x if x > 0.0 else -1e-300
             F[X, i] = x
             cell[i] = cell_index(x, inv_dx, n_cells)
 
