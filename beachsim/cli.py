@@ -8,7 +8,7 @@
     beachsim plot FILE.nc [--out DIR]
     beachsim compare A.nc B.nc [...] [--labels ...] [--out DIR]
     beachsim paper-figures [--out DIR] [--only NAME ...] [--quick]
-    beachsim schema [--experiment]
+    beachsim schema [--experiment] [--update-doc docs/scenarios.md]
 
 Exit codes: 0 success, 2 invalid input (scene, override, file, arguments),
 1 anything else (including a run stopped by Ctrl-C or SIGTERM, which still
@@ -255,31 +255,38 @@ def run_summary(ds, sc, wall: float) -> list[str]:
     if sc.kind == "beach":
         t = ds.time.values
         lines.append(f"{t.size} output times, t = {t[0]:g} .. {t[-1]:g}")
-        if "count" in ds:
-            c = ds["count"]
-            lines.append(f"pebbles: {int(c.isel(time=0).sum())} at start, {int(c.isel(time=-1).sum())} at end")
+        last = ds.isel(time=-1)
+        if "total_count" in ds:
+            procs = str(a.get("processes", "supply export abrasion")).split()
+            extra = [f"{lab} {int(last[v])}" for v, lab, proc in (("supplied_count", "supplied", "supply"),
+                                                                   ("exported_count", "exported", "export"),
+                                                                   ("sand_count", "ground to sand", "abrasion"))
+                     if v in ds and proc in procs]
+            lines.append(f"pebbles: {int(ds.total_count[0])} at start, {int(last.total_count)} at end"
+                         + (f" ({', '.join(extra)})" if extra else ""))
         if "mean_length" in ds and "count" in ds:
             from beachsim.plots._common import count_weighted_mean, zone_masks
 
             ml = count_weighted_mean(ds, "mean_length")
             lines.append(f"domain mean length: {float(ml[0]):.3g} mm -> {float(ml[-1]):.3g} mm")
-            last = ds.isel(time=-1)
-            zs = zone_masks(ds, 3)
             vals = []
-            for title, mask in zs:
+            for _, mask in zone_masks(ds, 3):
                 w = last["count"].values[mask]
                 v = last["mean_length"].values[mask]
                 ok = np.isfinite(v) & (w > 0)
                 vals.append(f"{np.sum(w[ok] * v[ok]) / np.sum(w[ok]):.3g}" if ok.any() else "-")
             lines.append(f"final mean length seaward / middle / landward third: {' / '.join(vals)} mm")
-        for v, lab in (("total_sand_volume", "sand"), ("sand_volume", "sand"), ("total_exported_volume", "exported")):
-            if v in ds:
-                val = ds[v].isel(time=-1)
-                if "x" in val.dims:
-                    val = val.sum("x")
-                lines.append(f"{lab} volume at end: {float(val):.4g} mm3")
-                if lab == "sand":
-                    break
+        vols = [f"{lab} {float(last[v]):.4g}" for v, lab in (("total_volume", "pebbles"),
+                                                              ("total_sand_volume", "sand"),
+                                                              ("exported_volume", "exported")) if v in ds]
+        if vols:
+            lines.append(f"volume at end (mm3): {', '.join(vols)}")
+        if "volume_balance" in ds and "total_volume" in ds:
+            ref = float(ds.total_volume[0]) + (float(np.abs(ds["supplied_volume"]).max()) if "supplied_volume" in ds
+                                               else 0.0)
+            if ref > 0:
+                lines.append(f"volume balance: max |pebbles + sand + exported - initial - supplied| = "
+                             f"{float(np.abs(ds.volume_balance).max()) / ref:.2g} of initial + supplied")
     else:
         if "run" in ds.dims:
             st = [str(s) for s in ds["status"].values] if "status" in ds else []
@@ -394,8 +401,12 @@ def cmd_paper_figures(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from beachsim.scenarios import schema_markdown
+    from beachsim.scenarios import schema_markdown, update_doc
 
+    if args.update_doc:
+        changed = update_doc(_open_checked(args.update_doc))
+        print(f"{'updated' if changed else 'up to date'}: {args.update_doc}")
+        return EXIT_OK
     sys.stdout.write(schema_markdown(experiment=args.experiment))
     return EXIT_OK
 
@@ -451,6 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("schema", help="print the scene schema as Markdown")
     s.add_argument("--experiment", action="store_true", help="the experiment-scene schema instead")
+    s.add_argument("--update-doc", metavar="FILE", help="rewrite the generated blocks of FILE "
+                   "(docs/scenarios.md) from the schemas and the shipped scenes")
     s.set_defaults(func=cmd_schema)
     return p
 

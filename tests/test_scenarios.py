@@ -165,7 +165,7 @@ def test_every_shipped_scene_validates_and_is_described(name):
     s = sc.load_scene(name)
     assert s.description and s.name == name
     assert s.kind in ("beach",) + tuple(sc.EXPERIMENT_KINDS)
-    assert "Scale up" in Path(s.path).read_text()
+    assert len(sc.scale_up_hint(s.path)) > 10  # every scene says how to scale it up
 
 
 def test_the_issue_s_scenes_are_shipped():
@@ -319,3 +319,21 @@ def test_sigma_sweep_experiment_layout_and_stop(tmp_path):
     with pytest.raises(ScenarioError, match="friction.fixed_point.*sigma_sweep"):
         sc.load_scene({"experiment": {"kind": "sigma_sweep"},
                        "friction": {"law": "friction10", "nu_s": 1.0, "nu_r": 1.0}})
+
+
+def test_docs_scenarios_md_is_up_to_date():
+    doc = Path(__file__).resolve().parents[1] / "docs" / "scenarios.md"
+    assert not sc.update_doc(doc, check=True), "regenerate with: beachsim schema --update-doc docs/scenarios.md"
+
+
+def test_update_doc_rewrites_only_the_generated_blocks(tmp_path):
+    p = tmp_path / "d.md"
+    blocks = "".join(f"<!-- generated: {n} -->\nSTALE_TEXT\n<!-- end generated: {n} -->\nkeep {n}\n" for n in sc.DOC_BLOCKS)
+    p.write_text("intro\n" + blocks)
+    assert sc.update_doc(p) and not sc.update_doc(p)
+    text = p.read_text()
+    assert text.startswith("intro\n") and "STALE_TEXT" not in text and all(f"keep {n}" in text for n in sc.DOC_BLOCKS)
+    assert "`combined`" in text and "`initial.count`" in text and "`pebbles.y0`" in text
+    p.write_text("no markers")
+    with pytest.raises(ScenarioError, match="missing the markers"):
+        sc.update_doc(p)
