@@ -91,7 +91,7 @@ class Beach:
             state, ctx.rngs["initial"], ini["count"], ini, cfg["abrasion"]["sand_threshold"], ctx, 0.0, "initial")
         return ctx, procs, state
 
-    def _attrs(self, procs) -> dict:
+    def _attrs(self, procs, state) -> dict:
         cfg = self.config
         now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
         attrs = {
@@ -107,6 +107,8 @@ class Beach:
             "threads": cfg["threads"],
             "config_json": json.dumps(cfg, sort_keys=True),
             "processes": " ".join(cfg["processes"]),
+            "initial_count": state.n,
+            "initial_volume": state.totals["initial_volume"],
             "segregation_number": segregation_number(cfg["transport"], cfg["domain"]["length"])
             if "transport" in procs else 0.0,
         }
@@ -141,7 +143,7 @@ class Beach:
         ctx, procs, state = self._build()
         grid = Grid(cfg)
         diag = Diagnostics(cfg, grid)
-        attrs = self._attrs(procs)
+        attrs = self._attrs(procs, state)
         snaps = bool(cfg["output"]["snapshot_times"])
         if out is not None:
             writer = NetCDFWriter(out, grid, diag.names, attrs, snaps, cfg["output"]["complevel"])
@@ -156,7 +158,7 @@ class Beach:
         finally:
             self._stop_early = False
         if out is not None:
-            return xr.load_dataset(out)
+            return xr.load_dataset(out, decode_coords="all")
         return writer.dataset()
 
     def pebbles(self) -> dict:
