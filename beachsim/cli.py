@@ -256,8 +256,8 @@ def run_summary(ds, sc, wall: float) -> list[str]:
         t = ds.time.values
         lines.append(f"{t.size} output times, t = {t[0]:g} .. {t[-1]:g}")
         last = ds.isel(time=-1)
+        procs = str(a.get("processes", "supply export abrasion")).split()
         if "total_count" in ds:
-            procs = str(a.get("processes", "supply export abrasion")).split()
             extra = [f"{lab} {int(last[v])}" for v, lab, proc in (("supplied_count", "supplied", "supply"),
                                                                    ("exported_count", "exported", "export"),
                                                                    ("sand_count", "ground to sand", "abrasion"))
@@ -276,9 +276,11 @@ def run_summary(ds, sc, wall: float) -> list[str]:
                 ok = np.isfinite(v) & (w > 0)
                 vals.append(f"{np.sum(w[ok] * v[ok]) / np.sum(w[ok]):.3g}" if ok.any() else "-")
             lines.append(f"final mean length seaward / middle / landward third: {' / '.join(vals)} mm")
-        vols = [f"{lab} {float(last[v]):.4g}" for v, lab in (("total_volume", "pebbles"),
-                                                              ("total_sand_volume", "sand"),
-                                                              ("exported_volume", "exported")) if v in ds]
+        procs = str(a.get("processes", "abrasion export")).split()
+        vols = [f"{lab} {float(last[v]):.4g}" for v, lab, proc in (("total_volume", "pebbles", None),
+                                                                    ("total_sand_volume", "sand", "abrasion"),
+                                                                    ("exported_volume", "exported", "export"))
+                if v in ds and (proc is None or proc in procs)]
         if vols:
             lines.append(f"volume at end (mm3): {', '.join(vols)}")
         if "volume_balance" in ds and "total_volume" in ds:

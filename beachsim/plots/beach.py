@@ -155,12 +155,11 @@ def size_histograms(ds: xr.Dataset, *, zones: int | Sequence[float] = 3,
 
 
 def snapshot_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per-pebble (y1, y2) over the snapshots, from the ragged snapshot arrays of a beach output.
+    """Per-pebble (y1, y2) over the snapshots of a beach output.
 
-    The model stores snapshots as a CF contiguous ragged array:
-    ``snapshot_time`` and ``snapshot_count`` over ``snapshot`` and
-    ``pebble_id``, ``pebble_u1..u3`` over ``obs`` (snapshot k holds the next
-    ``snapshot_count[k]`` observations).
+    The ragged snapshot arrays (``snapshot_count`` over ``snapshot``,
+    ``pebble_*`` over ``obs``) are pivoted by the model's own
+    :func:`beachsim.model.trajectories.trajectories`.
 
     Returns
     -------
@@ -168,21 +167,12 @@ def snapshot_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     ids : (n_pebbles,) array of the pebble ids seen in any snapshot, sorted
     y1, y2 : (n_snap, n_pebbles) arrays, NaN where a pebble is absent
     """
+    from beachsim.model.trajectories import trajectories
+
     require(ds, ["snapshot_time", "snapshot_count", "pebble_id", "pebble_u1", "pebble_u2", "pebble_u3"],
             "shape_trajectories (per-pebble snapshots: set output.snapshot_times in the scene)")
-    counts = np.asarray(ds.snapshot_count.values, dtype=np.int64)
-    pid = np.asarray(ds.pebble_id.values)
-    u1, u2, u3 = (np.asarray(ds[v].values, dtype=float) for v in ("pebble_u1", "pebble_u2", "pebble_u3"))
-    if counts.sum() != pid.size:
-        raise ValueError(f"snapshot_count sums to {counts.sum()} but there are {pid.size} observations")
-    ids = np.unique(pid)
-    col = np.searchsorted(ids, pid)
-    row = np.repeat(np.arange(counts.size), counts)
-    y1 = np.full((counts.size, ids.size), np.nan)
-    y2 = np.full((counts.size, ids.size), np.nan)
-    y1[row, col] = u1 / u3
-    y2[row, col] = u2 / u3
-    return np.asarray(ds.snapshot_time.values, dtype=float), ids, y1, y2
+    tr = trajectories(ds)
+    return tr.time.values, tr.pebble.values, tr.y1.values, tr.y2.values
 
 
 def has_snapshots(ds: xr.Dataset) -> bool:

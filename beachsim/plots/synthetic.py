@@ -11,7 +11,7 @@ dims ``time``, ``x`` (cell centres, m, with ``x_bounds``), ``length_bin``
 ``shape_distribution`` (time, x, y1_bin, y2_bin), ``zingg_fraction`` (time,
 x, zingg_class), domain totals over time and optional per-pebble snapshots as a
 CF contiguous ragged array (``snapshot_time``, ``snapshot_count`` over
-``snapshot``; ``pebble_id``, ``pebble_u1..u3`` over ``obs``).
+``snapshot``; ``pebble_id``, ``pebble_u1..u3``, ``pebble_x``, ``pebble_tau`` over ``obs``).
 """
 from __future__ import annotations
 
@@ -134,10 +134,13 @@ def synthetic_beach_dataset(*, n_x: int = 16, n_time: int = 5, per_cell: int = 3
             u1.append((p1 * size)[alive])
             u2.append((p2 * size)[alive])
             counts.append(alive.size)
-        obs = {"pebble_id": np.concatenate(ids), "pebble_u1": np.concatenate(u1),
-               "pebble_u2": np.concatenate(u2), "pebble_u3": np.concatenate(u3)}
-        for k, v in obs.items():
-            ds[k] = ("obs", v, {"units": "1" if k == "pebble_id" else "mm"})
+        n_obs = sum(counts)
+        obs = {"pebble_id": (np.concatenate(ids), "1"), "pebble_u1": (np.concatenate(u1), "mm"),
+               "pebble_u2": (np.concatenate(u2), "mm"), "pebble_u3": (np.concatenate(u3), "mm"),
+               "pebble_x": (rng.uniform(0.0, length, n_obs), "m"),
+               "pebble_tau": (np.concatenate([np.full(c, 0.01 * k) for k, c in enumerate(counts)]), "mm-1")}
+        for k, (v, units) in obs.items():
+            ds[k] = ("obs", v, {"units": units})
         ds["snapshot_time"] = ("snapshot", t, {"units": "1", "long_name": "model time"})
         ds["snapshot_count"] = ("snapshot", np.array(counts), {"sample_dimension": "obs", "units": "1"})
     return ds
