@@ -26,6 +26,8 @@ import time
 import traceback
 from pathlib import Path
 
+import numpy as np
+
 EXIT_OK, EXIT_ERROR, EXIT_INVALID = 0, 1, 2
 
 
@@ -54,8 +56,9 @@ class Progress:
         self.width = width
         self.drawn = False
 
-    def __call__(self, done: int, total: int, *, t: float | None = None, alive: int | None = None,
+    def __call__(self, done: int, total: int, *, t: float | None = None, alive=None,
                  force: bool = False) -> None:
+        """Redraw (throttled); ``alive`` is an int or a callable evaluated only when drawing."""
         if not self.enabled:
             return
         now = time.monotonic()
@@ -70,7 +73,7 @@ class Progress:
         if t is not None:
             bits.append(f"t={t:.4g}")
         if alive is not None:
-            bits.append(f"alive={alive}")
+            bits.append(f"alive={alive() if callable(alive) else alive}")
         bits.append(f"ETA {_fmt_seconds(eta)}")
         self.stream.write("\r" + "  ".join(bits) + " \x1b[K")
         self.stream.flush()
@@ -216,17 +219,21 @@ class _BeachMonitor:
         self.n_steps = max(1, int(math.ceil(t["t_end"] / self.dt - 1e-9)))
         self.calls = 0
 
+    def _alive(self) -> int:
+        from beachsim.model.state import ACTIVE
+
+        st = self.beach.state
+        return int(np.count_nonzero(st.status[:st.n] == ACTIVE))
+
     def __call__(self) -> bool:
         done = self.calls
         self.calls += 1
-        st = self.beach.state
-        self.progress(done, self.n_steps, t=done * self.dt, alive=None if st is None else int(st.n))
+        self.progress(done, self.n_steps, t=done * self.dt, alive=self._alive if self.beach.state else None)
         return self.stop()
 
     def finish(self) -> None:
-        st = self.beach.state
         self.progress(self.n_steps, self.n_steps, t=self.n_steps * self.dt,
-                      alive=None if st is None else int(st.n), force=True)
+                      alive=self._alive if self.beach.state else None, force=True)
 
 
 def _run_beach(sc, out: Path, progress, stop):
@@ -246,8 +253,6 @@ def _run_beach(sc, out: Path, progress, stop):
 
 def run_summary(ds, sc, wall: float) -> list[str]:
     """A few lines describing a finished run (what ``beachsim run`` prints)."""
-    import numpy as np
-
     a = ds.attrs
     stopped = int(a.get("interrupted", 0)) or a.get("run_status") == "interrupted"
     lines = [f"scene {sc.name} ({sc.kind}), seed {a.get('seed', '?')}, wall time {wall:.1f} s"
