@@ -490,6 +490,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(e.code or 0)
     try:
         return args.func(args)
+    except BrokenPipeError:  # output piped into e.g. head: not an error worth a message
+        sys.stdout = open(os.devnull, "w")
+        return EXIT_ERROR
     except KeyboardInterrupt:
         print("beachsim: aborted", file=sys.stderr)
         if args.debug:

@@ -2,8 +2,9 @@
 
 Runs ``scenarios/combined.toml`` (size-selective transport + abrasion +
 friction) exactly as ``beachsim run combined --plot`` would, writing
-``outputs/combined.nc`` and ``outputs/figures/combined_*.png``; about ten
-seconds here, numba compilation included.
+``outputs/combined.nc`` and ``outputs/figures/combined_*.png``: about 30 s
+here on a fresh clone (numba compiles and caches its kernels), a few seconds
+after.
 
 ``python -m beachsim.main_job --readme`` also runs ``pure_abrasion`` and
 ``pure_transport`` and regenerates the README's comparison image
