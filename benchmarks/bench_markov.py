@@ -109,8 +109,12 @@ def _draw_in_numba(gen, n):
 
 
 def _rng_costs(n):
+    from beachsim.markov import _BLOCK
+
     rng = np.random.default_rng(0)
-    _, t_np = _best(lambda: rng.random((n, 3)))
+    n = max(_BLOCK, n - n % _BLOCK)
+    # as simulate draws them: blocks of _BLOCK iterations
+    _, t_np = _best(lambda: [rng.random((_BLOCK, 3)) for _ in range(n // _BLOCK)])
     g = np.random.default_rng(0)
     _draw_in_numba(g, 10)
     _, t_nb = _best(lambda: _draw_in_numba(g, n))
@@ -159,7 +163,8 @@ def run(quick: bool = False) -> str:
     lines += [f"| {n} | {impl} | {lab} | {rate:,.0f} |" for n, impl, lab, rate in rows]
     lines += ["", f"- compiled / pure Python (N = 16): **{compiled16 / rows[-1][3]:,.0f}x**; the pure-Python "
                   f"run reproduces the compiled one to rtol 1e-12: {same}",
-              f"- random stream: numpy block draw {ns_np:.1f} ns per iteration (3 uniforms) against "
+              f"- random stream: numpy block draw (blocks of 32768 iterations, as in `simulate`) "
+              f"{ns_np:.1f} ns per iteration (3 uniforms) against "
               f"{ns_nb:.1f} ns for a `numpy.random.Generator` passed into a numba kernel (same stream as "
               f"numpy: {rng_same}); the block draw is kept (no extra compiled specialisation, "
               "independent of the kernel)",
