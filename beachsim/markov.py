@@ -92,7 +92,9 @@ def _int_param(value, name: str, lo: int) -> int:
 
 def _seed_sequence(seed) -> tuple[np.random.SeedSequence, object]:
     if isinstance(seed, np.random.SeedSequence):
-        return seed, seed.entropy
+        ent = seed.entropy
+        # netCDF attributes hold 64-bit integers at most; larger entropy is kept as text
+        return seed, (int(ent) if isinstance(ent, int) and abs(ent) < 2**63 else str(ent))
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer or a numpy SeedSequence; got {seed!r}")
     return np.random.SeedSequence(int(seed)), int(seed)
