@@ -250,6 +250,17 @@ def test_shape_trajectories_follow_the_snapshots(ds):
     assert len(_gids(fig, "fixed_point")) == 1
 
 
+def test_transect_map_of_a_geolocated_run(ds):
+    d = ds.assign_coords(lon=("x", np.linspace(-2.50, -2.49, ds.sizes["x"])),
+                         lat=("x", np.linspace(50.60, 50.61, ds.sizes["x"])))
+    fig = beach.transect_map(d)
+    pts = _gids(fig, "transect")[0]
+    np.testing.assert_allclose(pts.get_offsets()[:, 0], d.lon.values)
+    np.testing.assert_allclose(pts.get_array(), d.mean_length.isel(time=-1).values)
+    assert fig.axes[0].get_aspect() == pytest.approx(1 / np.cos(np.deg2rad(50.605)))
+    assert "transect_map" in figures_for(d) and "transect_map" not in figures_for(ds)
+
+
 def test_missing_variables_are_named(ds):
     with pytest.raises(ValueError, match="mean_y2"):
         beach.hovmoller(ds.drop_vars("mean_y2"))

@@ -6,7 +6,8 @@ pyplot (no global state, no backend needed); :func:`save_figure` writes PNGs.
 Modules
 -------
 beach : Hovmoller maps, cross-shore profiles, Zingg-plane density and size
-    histograms per beach zone, (y1, y2) trajectories of snapshot pebbles.
+    histograms per beach zone, (y1, y2) trajectories of snapshot pebbles, the
+    geolocated transect on a lon/lat map.
 compare : several runs side by side.
 paper_flows : Fig. 1 (component flows), Fig. 2a (Type I/II with loitering
     points), Fig. 3 (bracketing), Fig. 5 (friction attractor and saddle).
@@ -17,7 +18,8 @@ synthetic : a synthetic dataset with the beach output layout (examples, tests).
 from __future__ import annotations
 
 from beachsim.plots.beach import (  # noqa: F401
-    cross_shore_profiles, hovmoller, scene_fixed_points, shape_trajectories, size_histograms, zingg_by_zone,
+    cross_shore_profiles, hovmoller, scene_fixed_points, shape_trajectories, size_histograms, transect_map,
+    zingg_by_zone,
 )
 from beachsim.plots.paper_flows import (  # noqa: F401
     fig1_component_flows, fig2a_steady_state, fig3_bracketing, fig5_friction,

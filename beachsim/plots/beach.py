@@ -78,6 +78,36 @@ def cross_shore_profiles(ds: xr.Dataset, times: Sequence[int | float] | None = N
     return fig
 
 
+def transect_map(ds: xr.Dataset, variable: str = "mean_length", *, time: int | float = -1) -> Figure:
+    """The geolocated transect on a lon/lat plane, cells coloured by ``variable`` at one time.
+
+    Needs the ``lon(x)``, ``lat(x)`` coordinates a scene with
+    ``domain.origin_lon``, ``origin_lat`` and ``bearing`` writes. The aspect
+    ratio is set so that a degree of longitude and of latitude have their true
+    ground lengths at the transect's latitude.
+    """
+    require(ds, ["lon", "lat", variable], "transect_map")
+    i = time_index(ds, time)
+    lon, lat = ds.lon.values, ds.lat.values
+    fig = Figure(figsize=(6, 5), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(lon, lat, "-", color="0.6", lw=0.8)
+    sc = ax.scatter(lon, lat, c=ds[variable].isel(time=i).values, cmap=_CMAPS.get(variable, "viridis"), s=30,
+                    zorder=3, gid="transect")
+    ax.annotate("x = 0 (seaward)", (lon[0], lat[0]), xytext=(8, -10), textcoords="offset points", fontsize=8)
+    ax.annotate("x = L (berm)", (lon[-1], lat[-1]), xytext=(5, 5), textcoords="offset points", fontsize=8)
+    ax.set_aspect(1.0 / max(np.cos(np.deg2rad(float(np.mean(lat)))), 1e-6))
+    ax.set(xlabel="longitude (degrees_east)", ylabel="latitude (degrees_north)")
+    from matplotlib.ticker import MaxNLocator
+    for axis in (ax.xaxis, ax.yaxis):  # a beach spans ~1e-4 degrees: full values, no offset
+        axis.set_major_locator(MaxNLocator(4))
+        axis.get_major_formatter().set_useOffset(False)
+    ax.margins(0.15)
+    fig.colorbar(sc, ax=ax, label=var_label(ds[variable], variable))
+    fig.suptitle(_title(ds, f"transect, {variable} at {time_label(ds, i)}", 60), fontsize=10)
+    return fig
+
+
 def zone_shape_density(ds: xr.Dataset, mask: np.ndarray, i: int) -> np.ndarray:
     """Pebble density over the (y1_bin, y2_bin) bins of the cells in ``mask`` at time index ``i``.
 

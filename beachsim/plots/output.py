@@ -46,6 +46,8 @@ def figures_for(ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
             figs["zingg_zones"] = beach.zingg_by_zone(ds, zones=zones)
         if "size_distribution" in ds:
             figs["size_histograms"] = beach.size_histograms(ds, zones=zones)
+        if "lon" in ds and "lat" in ds and "mean_length" in ds:
+            figs["transect_map"] = beach.transect_map(ds)
         if beach.has_snapshots(ds):
             figs["trajectories"] = beach.shape_trajectories(ds)
     elif kind in ("steady_state", "self_dual"):
