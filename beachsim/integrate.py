@@ -204,8 +204,13 @@ def adaptive_integrate(mode, state0, b0, c0, nu_s, nu_r, law, method, t_end, *,
     with np.errstate(invalid="ignore", divide="ignore"):
         sol = solve_ivp(fun, (0.0, float(t_end)), np.asarray(state0, dtype=float), method=method,
                         rtol=rtol, atol=atol, events=events, t_eval=t_eval, max_step=max_step)
-    times = sol.t
-    states = sol.y.T.copy()
+    times = np.asarray(sol.t, dtype=float)
+    # with t_eval, sol.y is an empty list when the run ends before the first requested time
+    states = np.asarray(sol.y, dtype=float).reshape(6, -1).T.copy()
+    if len(times) == 0 or times[0] > 0.0:
+        # the initial state is always part of the trajectory
+        times = np.concatenate([[0.0], times])
+        states = np.vstack([np.asarray(state0, dtype=float)[None, :], states])
     underflow = False
     if sol.status == -1:
         # Near extinction the remaining lifetime u/|du| ~ u^3/c can drop below the spacing

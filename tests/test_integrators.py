@@ -147,3 +147,10 @@ def test_vectorised_unified_rates_match_the_integrator_rhs():
                                 method="euler", dt=1e-9, t_end=1e-9)
         assert float(ds.y1[-1] - ds.y1[0]) / 1e-9 == pytest.approx(d[0][i], rel=1e-5)
         assert float(ds.y3[-1] - ds.y3[0]) / 1e-9 == pytest.approx(d[2][i], rel=1e-5)
+
+
+def test_t_eval_beyond_extinction_returns_start_and_vanish_state():
+    ds = flows.two_body((0.3, 0.6, 10.0), (0.4, 0.7, 8.0), t_end=20.0, t_eval=[20.0])
+    assert ds.attrs["status"] == "vanished"
+    assert float(ds.time[0]) == 0.0 and 0 < float(ds.time[-1]) < 20.0
+    assert ds.sizes["time"] == 2
