@@ -39,7 +39,7 @@ from beachsim.analysis import critical_friction
 from beachsim.friction import law_code
 from beachsim.markov_kernel import _shape_time_increment
 from beachsim.model.process import Context, Process
-from beachsim.model.state import ACTIVE, SAND, TAU, U1, U2, U3, PebbleState, pebble_volume
+from beachsim.model.state import ACTIVE, SAND, TAU, U1, U2, U3, X, PebbleState, pebble_volume
 from beachsim.unified import SCHEMES, STEP_TOO_LARGE, VANISHED, pair_step_substepped
 
 # columns of the per-cell statistics returned by the abrasion kernel
@@ -68,17 +68,17 @@ def bucket_by_cell(status, cell, n, n_cells, start, idx):
 
 
 @numba.njit(parallel=True, cache=True)
-def _pair_and_abrade(F, pid, idx, start, n_cells, gens, Fd, pidd, status, cell, h, nu_s, nu_r, law, scheme,
+def _pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell, C, h, nu_s, nu_r, law, scheme,
                      max_rel, max_sub, sand, track_tau, sand_volume, stats):
     """Shuffle each cell's segment of ``idx``, abrade neighbour pairs, write them contiguously into ``Fd``.
 
     Stream ``s`` of ``gens`` serves the ``s``-th block of cells (so the result
     does not depend on the number of threads). ``status`` and ``cell`` are
     rewritten for the new order; the abraded volume and the pebbles ground to
-    sand are booked to ``sand_volume`` of their cell.
+    sand are booked to ``sand_volume`` of their cell; with ``track_tau`` the
+    shape time in the cold array ``C`` grows.
     """
     n_streams = len(gens)
-    nf = F.shape[0]
     for s in prange(n_streams):
         g = gens[s]
         for c in range(s * n_cells // n_streams, (s + 1) * n_cells // n_streams):
@@ -92,11 +92,8 @@ def _pair_and_abrade(F, pid, idx, start, n_cells, gens, Fd, pidd, status, cell, 
             n_sand = n_fail = n_sub = n_pairs = 0
             for k in range(a, e - 1, 2):
                 p, q = idx[k], idx[k + 1]
-                for r in range(nf):  # the rows the pair step does not produce
-                    if r < U1 or r > U3:
-                        Fd[r, k] = F[r, p]
-                        Fd[r, k + 1] = F[r, q]
-                pidd[k], pidd[k + 1] = pid[p], pid[q]
+                Fd[X, k], Fd[X, k + 1] = F[X, p], F[X, q]
+                slotd[k], slotd[k + 1] = slot[p], slot[q]
                 cell[k] = cell[k + 1] = c
                 a1, a2, a3 = F[U1, p], F[U2, p], F[U3, p]
                 b1, b2, b3 = F[U1, q], F[U2, q], F[U3, q]
@@ -106,8 +103,8 @@ def _pair_and_abrade(F, pid, idx, start, n_cells, gens, Fd, pidd, status, cell, 
                 Fd[U1, k], Fd[U2, k], Fd[U3, k] = w[0], w[1], w[2]
                 Fd[U1, k + 1], Fd[U2, k + 1], Fd[U3, k + 1] = w[3], w[4], w[5]
                 if track_tau:
-                    Fd[TAU, k] += _shape_time_increment(h, a3, w[2])
-                    Fd[TAU, k + 1] += _shape_time_increment(h, b3, w[5])
+                    C[TAU, slot[p]] += _shape_time_increment(h, a3, w[2])
+                    C[TAU, slot[q]] += _shape_time_increment(h, b3, w[5])
                 va = pebble_volume(w[0], w[1], w[2])
                 vb = pebble_volume(w[3], w[4], w[5])
                 acc += v_before - va - vb
@@ -127,9 +124,9 @@ def _pair_and_abrade(F, pid, idx, start, n_cells, gens, Fd, pidd, status, cell, 
                         n_sand += 1
             if (e - a) % 2 == 1:  # the odd one out (last of the random order) is copied unchanged
                 p = idx[e - 1]
-                for r in range(nf):
+                for r in range(F.shape[0]):
                     Fd[r, e - 1] = F[r, p]
-                pidd[e - 1] = pid[p]
+                slotd[e - 1] = slot[p]
                 cell[e - 1] = c
                 status[e - 1] = ACTIVE
             sand_volume[c] += acc
@@ -176,14 +173,13 @@ class Abrasion(Process):
             self.idx = np.zeros(state.capacity, dtype=np.int64)
         nc = self.ctx.n_cells
         state.n = bucket_by_cell(state.status, state.cell, state.n, nc, self.start, self.idx)
-        F2, pid2 = state.spare()
+        F2, slot2 = state.spare()
         p = self.params
-        _pair_and_abrade(state.F, state.pid, self.idx, self.start, nc, self.ctx.rngs["pairing"], F2, pid2,
-                         state.status, state.cell, p["rate"] * dt, self.nu_s, self.nu_r, self.law, self.scheme,
-                         p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
+        _pair_and_abrade(state.F, state.slot, self.idx, self.start, nc, self.ctx.rngs["pairing"], F2, slot2,
+                         state.status, state.cell, state.C, p["rate"] * dt, self.nu_s, self.nu_r, self.law,
+                         self.scheme, p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
                          state.sand_volume, self.stats)
-        state.swap(F2, pid2)
-        state.cell_start = self.start
+        state.swap(F2, slot2)
         tot = self.stats.sum(axis=0)
         state.totals["sand_count"] += float(tot[ST_SAND])
         self.pairs += int(tot[ST_PAIRS])

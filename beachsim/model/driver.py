@@ -85,7 +85,7 @@ class Driver:
     def _output(self, k):
         t = k * self.dt
         if self.abrasion is None:  # no abrasion step drops pebbles that left: compact here
-            self.state.n = compact(self.state.F, self.state.pid, self.state.status, self.state.cell, self.state.n)
+            self.state.n = compact(self.state.F, self.state.slot, self.state.status, self.state.cell, self.state.n)
         self.writer.write(t, self.diagnostics.record(self.state))
 
     def _snapshots(self, k, next_snap):

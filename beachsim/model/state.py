@@ -1,12 +1,18 @@
 """Struct-of-arrays pebble state of the beach model, and the variables processes declare.
 
-One array per variable (never one Python object per pebble). The float
-variables are the rows of one ``(n_float, capacity)`` array so that the
-abrasion step (:mod:`beachsim.model.abrasion`), which writes pairs
-contiguously into a spare buffer, moves a pebble with one loop;
-the first ``n`` columns are the pebbles in the model, of which those with
-``status != ACTIVE`` left during the current step (their volume is already
-booked as sand or exported) and are dropped by the next abrasion step or compaction.
+One array per variable (never one Python object per pebble), in two groups:
+
+* **hot** variables, moved every abrasion step so that pairs are contiguous in
+  memory: the rows ``x, u1, u2, u3`` of one ``(4, capacity)`` float array
+  ``F``, plus ``slot`` (int32), ``cell`` (int32) and ``status`` (int8);
+* **cold** variables, which stay where they are and are reached through the
+  pebble's ``slot``: ``pid``, and the rows ``t_entry, tau`` of ``C``. Moving
+  them too would add 40 % to the bytes moved per pebble-step.
+
+The first ``n`` columns of the hot arrays are the pebbles in the model, of
+which those with ``status != ACTIVE`` left during the current step (their
+volume is already booked as sand or exported) and are dropped by the next
+abrasion step or compaction.
 
 Status codes
 ------------
@@ -26,9 +32,11 @@ import numpy as np
 ACTIVE, SAND, EXPORTED = 0, 1, 2
 STATUS_NAMES = {ACTIVE: "active", SAND: "ground_to_sand", EXPORTED: "exported"}
 
-#: rows of the float array
-FLOAT_ROWS = ("x", "u1", "u2", "u3", "t_entry", "tau")
-X, U1, U2, U3, T_ENTRY, TAU = range(len(FLOAT_ROWS))
+#: rows of the hot float array ``F`` and of the cold float array ``C``
+HOT_ROWS = ("x", "u1", "u2", "u3")
+X, U1, U2, U3 = range(len(HOT_ROWS))
+COLD_ROWS = ("t_entry", "tau")
+T_ENTRY, TAU = range(len(COLD_ROWS))
 
 
 @dataclass(frozen=True)
@@ -85,82 +93,96 @@ def cell_index(x, inv_dx, n_cells):
 @numba.njit(cache=True)
 def cells_of(x, inv_dx, n_cells):
     """:func:`cell_index` of every entry of ``x``."""
-    out = np.empty(x.size, dtype=np.int64)
+    out = np.empty(x.size, dtype=np.int32)
     for i in range(x.size):
         out[i] = cell_index(x[i], inv_dx, n_cells)
     return out
 
 
 class PebbleState:
-    """All pebbles of a run as arrays, with a second buffer for reordering.
+    """All pebbles of a run as arrays (hot ones with a second buffer for reordering).
 
     Attributes
     ----------
-    F : (n_float, capacity) float64
-        Rows ``FLOAT_ROWS`` (x m, u1 u2 u3 mm, t_entry time, tau time/mm).
-    pid : (capacity,) int64
+    F : (4, capacity) float64
+        Hot rows ``HOT_ROWS``: x (m), u1 u2 u3 (mm).
+    slot : (capacity,) int32
+        Column of the pebble's cold variables.
     status : (capacity,) int8
-    cell : (capacity,) int64
+    cell : (capacity,) int32
     n : int
-        Pebbles held (columns ``0 .. n-1``).
+        Pebbles held (columns ``0 .. n-1`` of the hot arrays).
+    C : (2, cold_capacity) float64
+        Cold rows ``COLD_ROWS``: t_entry (time), tau (time / mm).
+    pid : (cold_capacity,) int64
+        Pebble id of each slot.
     sand_volume : (n_cells,) float64, mm^3
     totals : dict of float
         Domain totals ``sand_count, exported_volume, exported_count,
         supplied_volume, supplied_count`` and ``initial_volume``.
-    cell_start : (n_cells + 1,) int64 or None
-        Segment of each cell after an abrasion step (pebbles ``cell_start[c] ..
-        cell_start[c+1]-1`` are in cell ``c``); None when the order is not by cell.
     """
 
     def __init__(self, n_cells: int, capacity: int):
         capacity = max(int(capacity), 16)
-        self.F = np.zeros((len(FLOAT_ROWS), capacity))
-        self.pid = np.zeros(capacity, dtype=np.int64)
+        self.F = np.zeros((len(HOT_ROWS), capacity))
+        self.slot = np.zeros(capacity, dtype=np.int32)
         self.status = np.zeros(capacity, dtype=np.int8)
-        self.cell = np.zeros(capacity, dtype=np.int64)
-        self._spare = None  # second buffer, allocated on first use
+        self.cell = np.zeros(capacity, dtype=np.int32)
+        self.C = np.zeros((len(COLD_ROWS), capacity))
+        self.pid = np.zeros(capacity, dtype=np.int64)
+        self._spare = None  # second hot buffer, allocated on first use
         self.n = 0
+        self.n_slots = 0
         self.next_pid = 0
         self.sand_volume = np.zeros(n_cells)
         self.totals = {"sand_count": 0.0, "exported_volume": 0.0, "exported_count": 0.0,
                        "supplied_volume": 0.0, "supplied_count": 0.0, "initial_volume": 0.0}
-        self.cell_start = None
 
     @property
     def capacity(self) -> int:
         return self.F.shape[1]
 
-    def row(self, name: str) -> np.ndarray:
-        """The full-capacity array of a float variable (a view)."""
-        return self.F[FLOAT_ROWS.index(name)]
-
     def spare(self):
-        """The second buffer ``(F, pid)`` of the same capacity (for out-of-place reordering)."""
+        """The second hot buffer ``(F, slot)`` of the same capacity (for out-of-place reordering)."""
         if self._spare is None or self._spare[0].shape != self.F.shape:
-            self._spare = (np.empty_like(self.F), np.empty_like(self.pid))
+            self._spare = (np.empty_like(self.F), np.empty_like(self.slot))
         return self._spare
 
-    def swap(self, F, pid) -> None:
-        """Make ``(F, pid)`` the current arrays (the old ones become the spare buffer)."""
-        self._spare = (self.F, self.pid)
-        self.F, self.pid = F, pid
+    def swap(self, F, slot) -> None:
+        """Make ``(F, slot)`` the current hot arrays (the old ones become the spare buffer)."""
+        self._spare = (self.F, self.slot)
+        self.F, self.slot = F, slot
+
+    @staticmethod
+    def _grown(arr, cap, used):
+        new = np.zeros(arr.shape[:-1] + (cap,), dtype=arr.dtype)
+        new[..., :used] = arr[..., :used]
+        return new
 
     def reserve(self, extra: int) -> None:
         """Make room for ``extra`` more pebbles (grows by at least 1.5x; rare, outside kernels)."""
         need = self.n + int(extra)
-        if need <= self.capacity:
-            return
-        cap = max(need, int(self.capacity * 1.5))
-        F = np.zeros((self.F.shape[0], cap))
-        F[:, :self.n] = self.F[:, :self.n]
-        self.F = F
-        for name in ("pid", "status", "cell"):
-            old = getattr(self, name)
-            new = np.zeros(cap, dtype=old.dtype)
-            new[:self.n] = old[:self.n]
-            setattr(self, name, new)
-        self._spare = None
-        self.cell_start = None
+        if need > self.capacity:
+            cap = max(need, int(self.capacity * 1.5))
+            for name in ("F", "slot", "status", "cell"):
+                setattr(self, name, self._grown(getattr(self, name), cap, self.n))
+            self._spare = None
+        if self.n_slots + int(extra) > self.pid.size and self.n_slots > 2 * self.n:
+            self.compact_slots()  # most slots belong to pebbles that left: reuse them
+        need = self.n_slots + int(extra)
+        if need > self.pid.size:
+            cap = max(need, int(self.pid.size * 1.5))
+            self.C = self._grown(self.C, cap, self.n_slots)
+            self.pid = self._grown(self.pid, cap, self.n_slots)
+
+    def compact_slots(self) -> None:
+        """Renumber the cold slots so that only those of pebbles held remain (keeps every pid)."""
+        keep = self.slot[:self.n].astype(np.int64)
+        k = keep.size
+        self.C[:, :k] = self.C[:, keep]
+        self.pid[:k] = self.pid[keep]
+        self.slot[:self.n] = np.arange(k, dtype=np.int32)
+        self.n_slots = k
 
     def append(self, x, u1, u2, u3, t, cell) -> None:
         """Add pebbles (sorted half-axes, mm) at positions ``x`` (m) entering at time ``t``."""
@@ -169,40 +191,33 @@ class PebbleState:
             return
         self.reserve(k)
         s = slice(self.n, self.n + k)
-        for r, v in ((X, x), (U1, u1), (U2, u2), (U3, u3), (T_ENTRY, t), (TAU, 0.0)):
+        for r, v in ((X, x), (U1, u1), (U2, u2), (U3, u3)):
             self.F[r, s] = v
-        self.pid[s] = np.arange(self.next_pid, self.next_pid + k)
+        c = slice(self.n_slots, self.n_slots + k)
+        self.slot[s] = np.arange(self.n_slots, self.n_slots + k, dtype=np.int32)
+        self.C[T_ENTRY, c] = t
+        self.C[TAU, c] = 0.0
+        self.pid[c] = np.arange(self.next_pid, self.next_pid + k)
         self.status[s] = ACTIVE
         self.cell[s] = cell
         self.n += k
+        self.n_slots += k
         self.next_pid += k
-        self.cell_start = None
 
     def active(self) -> dict:
         """Copies of the per-pebble variables of the active pebbles, by name."""
         ok = self.status[:self.n] == ACTIVE
-        out = {name: self.F[i, :self.n][ok].copy() for i, name in enumerate(FLOAT_ROWS)}
-        out["pid"] = self.pid[:self.n][ok].copy()
-        out["cell"] = self.cell[:self.n][ok].copy()
+        out = {name: self.F[i, :self.n][ok].copy() for i, name in enumerate(HOT_ROWS)}
+        slots = self.slot[:self.n][ok]
+        out.update({name: self.C[i, slots] for i, name in enumerate(COLD_ROWS)})
+        out["pid"] = self.pid[slots]
+        out["cell"] = self.cell[:self.n][ok].astype(np.int64)
         return out
 
-    def pebble_volume_total(self) -> float:
-        """Summed volume of the active pebbles, mm^3."""
-        return float(_active_volume(self.F, self.status, self.n))
-
 
 @numba.njit(cache=True)
-def _active_volume(F, status, n):
-    s = 0.0
-    for i in range(n):
-        if status[i] == ACTIVE:
-            s += pebble_volume(F[U1, i], F[U2, i], F[U3, i])
-    return s
-
-
-@numba.njit(cache=True)
-def compact(F, pid, status, cell, n):
-    """Drop non-active pebbles in place, keeping order; returns the new count."""
+def compact(F, slot, status, cell, n):
+    """Drop non-active pebbles from the hot arrays in place, keeping order; returns the new count."""
     k = 0
     nf = F.shape[0]
     for i in range(n):
@@ -210,7 +225,7 @@ def compact(F, pid, status, cell, n):
             if k != i:
                 for r in range(nf):
                     F[r, k] = F[r, i]
-                pid[k] = pid[i]
+                slot[k] = slot[i]
                 cell[k] = cell[i]
                 status[k] = ACTIVE
             k += 1

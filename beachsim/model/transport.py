@@ -180,7 +180,6 @@ class Transport(Process):
         _transport_kernel(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
                           self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
                           self.reflect_offshore)
-        state.cell_start = None
 
     def attrs(self) -> dict:
         return {"segregation_number": segregation_number(self.params, self.ctx.length),
