@@ -114,6 +114,17 @@ def radial_speed_kernel(r, gt, gp, lap, q, u, xyz, b, c, law, nu_s, nu_r, n,
 
 
 @_jit
+def curvature_maps(r, gt, gp, lap, q, u):
+    """Mean and Gauss curvature maps (1/mm, 1/mm^2) of the radial surface."""
+    hm = np.empty(r.shape)
+    k = np.empty(r.shape)
+    for i in range(r.shape[0]):
+        for j in range(r.shape[1]):
+            hm[i, j], k[i, j], _ = radial_curvatures(r[i, j], gt[i, j], gp[i, j], lap[i, j], q[i, j], u[i, j])
+    return hm, k
+
+
+@_jit
 def centroid_kernel(r, xyz, weights):
     """Volume (mm^3) and centroid (mm) of the body ``r`` by grid quadrature."""
     nt, nph = r.shape
@@ -245,6 +256,13 @@ class RadialRep:
             out[k] = 0.5 * (radial_support(alm, g.lmax, r, g.xyz, e[0], e[1], e[2])
                             + radial_support(alm, g.lmax, r, g.xyz, -e[0], -e[1], -e[2]))
         return out
+
+    def curvatures(self, alm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and Gauss curvature on the grid (1/mm, 1/mm^2) at the surface points ``r(w) w``."""
+        g = self.grid
+        grad = g.gradient(alm)
+        lap, q, u = g.hessian(alm)
+        return curvature_maps(g.synthesis(alm), grad[0], grad[1], lap, q, u)
 
     def size_lower_bound(self, alm: np.ndarray) -> float:
         """Largest half-width along the axes from the grid points alone (never above the exact one), mm."""

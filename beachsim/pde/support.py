@@ -147,6 +147,15 @@ class SupportRep:
         """Half-widths of the body along the coordinate axes (x, y, z), mm."""
         return axis_widths(alm, self.grid.lmax)
 
+    def curvatures(self, alm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and Gauss curvature on the grid (1/mm, 1/mm^2) at the points with normals ``grid.xyz``."""
+        g = self.grid
+        h = g.synthesis(alm)
+        lap, q, u = g.hessian(alm)
+        support_speed_kernel(h, lap, q, u, self.b, self.c, self._v, self._r1, self._r2)
+        k1, k2 = 1.0 / self._r1, 1.0 / self._r2
+        return 0.5 * (k1 + k2), k1 * k2
+
     def measures(self, alm: np.ndarray) -> dict:
         """Volume (mm^3), area (mm^2), smallest radius of curvature (mm) of the body."""
         g = self.grid
