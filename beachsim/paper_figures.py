@@ -84,9 +84,13 @@ def _optional(module: str, names: Iterable[str]) -> Callable:
 
 
 def _fig2bc(quick: bool):
+    import inspect
+
     f = _optional("beachsim.pde.compare", ("figure_2bc",))
     fig = f(quick=quick) if _accepts(f, "quick") else f()
-    return [("fig2bc_pde_vs_box_typeI-z3-0.5_typeII-z3-0.1", fig)]
+    deg = inspect.signature(f).parameters.get("degree")
+    res = f"_L{deg.default}" if deg is not None and deg.default is not inspect.Parameter.empty else ""
+    return [(f"fig2bc_pde_vs_box{res}_typeI-y0.278-0.329-r0.5mm_typeII-y0.83-0.91-r0.1mm", fig)]
 
 
 def _markov(panel: str, names: tuple[str, ...], tag: str):
