@@ -4,11 +4,9 @@ import pytest
 
 from beachsim import markov
 from beachsim.flows import critical_friction
-from beachsim.markov_experiments import SEGREGATION_CENTER, deterministic_distance
+from beachsim.markov_experiments import SEGREGATION_CENTER, TARGET, deterministic_distance
 from beachsim.model import Beach
-from beachsim.model.trajectories import trajectories
-
-TARGET = (0.5, 0.8)
+from beachsim.model.experiments import convergence, sigma_scene
 
 
 # ---------------------------------------------------------------- one cell = uncorrelated multi-body process
@@ -77,46 +75,39 @@ def test_one_cell_abrasion_equals_uncorrelated_multibody_process():
 TAU = markov.TAU_EVAL
 
 
-def _sigma_scene(sort, seed, n=2000, t_end=8.0):
-    """Sizes spread over a factor e^2 (the paper's sigma = 2); shapes start near SEGREGATION_CENTER.
-
-    Sorting beach: null-point transport with segregation number k L^2 / D = 1e5 over 100 cells (a size's
-    positional spread is L / sqrt(Pe) = 0.3 cell) and a relaxation time 1/k = 0.02, short against the shape
-    time scale of these sizes. Mixed beach: no transport, the same pebbles spread uniformly over the cells.
-    """
-    return {"seed": seed, "processes": ["transport", "abrasion", "friction"] if sort else ["abrasion", "friction"],
-            "domain": {"length": 10.0, "n_cells": 100},
-            "initial": {"count": n, "length_distribution": "loguniform", "min_length": 20.0,
-                        "max_length": 20.0 * np.exp(2.0), "shape_distribution": "normal",
-                        "y1": SEGREGATION_CENTER[0], "y2": SEGREGATION_CENTER[1], "shape_sd": 0.01},
-            "transport": {"law": "null_point", "restoring_rate": 50.0, "diffusivity": 0.05, "fine_length": 0.01,
-                          "coarse_length": 200.0},
-            "abrasion": {"sand_threshold": 1e-3},
-            "friction": {"law": "friction10", "fixed_point": list(TARGET)},
-            "time": {"dt": 0.005, "t_end": t_end, "output_every": 10**6, "splitting": "strang"},
-            "output": {"snapshot_times": list(np.arange(0.0, t_end + 1e-9, 0.02)), "diagnostics": ["count"]}}
-
-
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_sorting_beach_keeps_the_attractor_mixed_beach_loses_it(seed):
     """The multi-body process's convergence measure (each pebble at shape time TAU) on both beaches.
 
-    Sorting beach, as small sigma: nearly every pebble reaches TAU, at a mean distance to (0.5, 0.8)
-    within 1.5x of the deterministic self-dual flow from the same start. Mixed beach, as sigma = 2: the
-    pebbles do not get there: fewer than 5 % reach TAU (the rest are ground away first) and those
-    reaching TAU / 3 are more than 2x further from the attractor than the deterministic flow.
+    Sizes spread over a factor e^2 (the paper's sigma = 2). Sorting beach (segregation number 1e5, a size's
+    positional spread 0.3 cell, relaxation time 1/k = 0.02), as small sigma: nearly every pebble reaches
+    TAU, at a mean distance to (0.5, 0.8) within 1.5x of the deterministic self-dual flow from the same start.
+    Mixed beach (no transport), as sigma = 2: fewer than 5 % of the pebbles reach TAU (the rest are ground
+    away first) and those reaching TAU / 3 are more than 2x further from the attractor than the flow.
     """
     det = deterministic_distance(SEGREGATION_CENTER, TAU, target=TARGET)
     det3 = deterministic_distance(SEGREGATION_CENTER, TAU / 3, target=TARGET)
-    sorted_beach = Beach(_sigma_scene(True, seed))
-    ds = sorted_beach.run()
-    assert ds.attrs["segregation_number"] == pytest.approx(1e5)
-    s = markov.convergence_summary(trajectories(ds), TARGET, TAU)
+    cfg = sigma_scene(True, seed)
+    assert Beach(cfg).config["transport"]["diffusivity"] == pytest.approx(50.0 * 10.0 ** 2 / 1e5)
+    (s,) = convergence(cfg, (TAU,))
     assert s["n_reached"] >= 0.9 * s["n_pebbles"], s
     assert s["metric"] < 1.5 * det, (s, det)
-
-    mixed = trajectories(Beach(_sigma_scene(False, seed)).run())
-    m = markov.convergence_summary(mixed, TARGET, TAU)
+    m3, m = convergence(sigma_scene(False, seed), (TAU / 3, TAU))
     assert m["n_reached"] < 0.05 * m["n_pebbles"], m
-    m3 = markov.convergence_summary(mixed, TARGET, TAU / 3)
     assert m3["metric"] > 2 * det3, (m3, det3)
+
+
+def test_stronger_sorting_converges_better():
+    """Convergence measure at TAU falls monotonically with the segregation number (two seeds each)."""
+    metric = [np.mean([convergence(sigma_scene(True, seed, n=1000, segregation_number=pe), (TAU,))[0]["metric"]
+                       for seed in (4, 5)]) for pe in (1e3, 1e4, 1e5)]
+    assert metric[0] > 2 * metric[1] and metric[1] > 1.5 * metric[2] > 0, metric
+
+
+def test_shape_grading_enhances_the_attractor():
+    """Bluck's shape zones on a moderately sorting beach: discs drifting up-beach bring the pebbles closer
+    to the attractor at TAU (the paper's closing claim), on each of three seeds."""
+    for seed in (1, 2, 3):
+        plain, graded = (convergence(sigma_scene(True, seed, n=1000, segregation_number=1e3, shape_drift=sd),
+                                     (TAU,))[0]["metric"] for sd in (0.0, 200.0))
+        assert graded < 0.97 * plain, (seed, plain, graded)

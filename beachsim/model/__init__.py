@@ -10,9 +10,9 @@ each cell and advances every pair through the unified box flow of
 >>> ds = Beach({"initial": {"count": 5000}, "time": {"t_end": 0.5}}).run("beach.nc")  # doctest: +SKIP
 """
 from beachsim.model.beach import PROCESSES, Beach
-from beachsim.model.process import Process, process_table_markdown
+from beachsim.model.process import Process, process_table_markdown, variables_table_markdown
 from beachsim.model.schema import SCHEMA, ConfigError, default_config, schema_markdown, validate_config
 from beachsim.model.state import VARIABLES, Variable
 
 __all__ = ["Beach", "PROCESSES", "Process", "Variable", "VARIABLES", "SCHEMA", "ConfigError", "validate_config",
-           "default_config", "schema_markdown", "process_table_markdown"]
+           "default_config", "schema_markdown", "process_table_markdown", "variables_table_markdown"]

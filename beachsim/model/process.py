@@ -109,16 +109,26 @@ def check_inputs(classes: list[type[Process]]) -> None:
 
 
 def process_table_markdown(classes) -> str:
-    """Markdown table of processes with what they read and write (name, units, description)."""
+    """Markdown table of processes with the variables they read and write (name and units)."""
     known = dict(VARIABLES)
     for cls in classes:
         known.update({v.name: v for v in cls.provides})
 
     def fmt(names):
-        return "<br>".join(f"`{n}` ({known[n].units}): {known[n].description}" for n in names) or "-"
+        return ", ".join(f"`{n}` ({known[n].units})" for n in names) or "-"
 
     rows = ["| process | operator | section | reads | writes | what it does |", "|---|---|---|---|---|---|"]
     for cls in classes:
-        rows.append(f"| `{cls.name}` | {cls.operator} | `{cls.section}` | {fmt(cls.reads)} | {fmt(cls.writes)} "
+        rows.append(f"| `{cls.name}` | {cls.operator} | `[{cls.section}]` | {fmt(cls.reads)} | {fmt(cls.writes)} "
                     f"| {cls.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+def variables_table_markdown(classes=()) -> str:
+    """Markdown table of the state variables (and those the given process classes provide)."""
+    known = dict(VARIABLES)
+    for cls in classes:
+        known.update({v.name: v for v in cls.provides})
+    rows = ["| variable | one per | units | description |", "|---|---|---|---|"]
+    rows += [f"| `{v.name}` | {v.dims} | {v.units} | {v.description} |" for v in known.values()]
     return "\n".join(rows) + "\n"

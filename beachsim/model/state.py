@@ -62,6 +62,7 @@ VARIABLES = {v.name: v for v in (
     Variable("tau", "pebble", "time unit / mm", "shape time: integral of dt / u3 over the pebble's "
              "abrasion (box-equation time), the clock of the size-free (y1, y2) flow"),
     Variable("pid", "pebble", "1", "pebble id, unique within a run"),
+    Variable("slot", "pebble", "1", "column of the pebble's cold variables (pid, t_entry, tau)"),
     Variable("status", "pebble", "1", "0 active, 1 ground to sand, 2 exported"),
     Variable("cell", "pebble", "1", "index of the cell holding the pebble"),
     Variable("sand_volume", "cell", "mm^3", "sand made in the cell (abraded volume plus pebbles ground to sand)"),

@@ -1,0 +1,101 @@
+"""Beach-model experiments behind the sigma-limit checks (tests and ``docs/repro_beach.md``).
+
+The paper replaces transport by omitting pebbles whose size differs from all
+others by more than ``e^sigma`` (section 5, Fig. 8). Here the same pebbles
+(sizes spread over a factor ``e^2``, shapes starting near (0.3, 0.6) like the
+multi-body experiments of :mod:`beachsim.markov_experiments`, friction10 at
+the critical coefficients of the fixed point (0.5, 0.8)) live on a beach
+that either sorts them (null-point transport, segregation number
+``Pe = k L^2 / D``) or does not (no transport: every cell holds a mix of
+sizes). The measure is the multi-body process's own
+(:func:`beachsim.markov.convergence_summary`: each pebble's distance to the
+fixed point when its own shape time reaches ``tau``), applied to the beach's
+snapshot trajectories (:func:`beachsim.model.trajectories.trajectories`).
+
+Run ``python -m beachsim.model.experiments`` for the tables of the docs.
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from beachsim import markov
+from beachsim.markov_experiments import SEGREGATION_CENTER, TARGET, deterministic_distance
+from beachsim.model.beach import Beach
+from beachsim.model.trajectories import trajectories
+
+#: domain length (m) and cells of the experiments
+LENGTH, N_CELLS = 10.0, 100
+
+
+def sigma_scene(sort: bool, seed: int, *, n: int = 2000, t_end: float = 8.0, restoring_rate: float = 50.0,
+                segregation_number: float = 1e5, shape_drift: float = 0.0, size_factor: float = np.exp(2.0),
+                center=SEGREGATION_CENTER) -> dict:
+    """The scene of the sigma-limit experiment.
+
+    ``sort=True``: null-point transport with rate ``restoring_rate`` (1/time)
+    and diffusivity ``k L^2 / segregation_number`` (a size's positional spread
+    is ``L / sqrt(Pe)``); fine and coarse lengths 0.01 and 200 mm span the
+    domain, so every size of the run has its null point inside it.
+    ``sort=False``: the same pebbles without transport, uniform over the cells.
+    Lengths are log-uniform on [20, 20 size_factor] mm, ratios normal around
+    ``center`` with sd 0.01, the sand threshold 1e-3 mm (as the multi-body
+    runs), snapshots every 0.02 time units.
+    """
+    procs = ["transport", "abrasion", "friction"] if sort else ["abrasion", "friction"]
+    return {"seed": seed, "processes": procs, "domain": {"length": LENGTH, "n_cells": N_CELLS},
+            "initial": {"count": n, "length_distribution": "loguniform", "min_length": 20.0,
+                        "max_length": 20.0 * float(size_factor), "shape_distribution": "normal",
+                        "y1": center[0], "y2": center[1], "shape_sd": 0.01},
+            "transport": {"law": "null_point", "restoring_rate": restoring_rate,
+                          "diffusivity": restoring_rate * LENGTH ** 2 / segregation_number,
+                          "fine_length": 0.01, "coarse_length": 200.0, "shape_drift": shape_drift},
+            "abrasion": {"sand_threshold": 1e-3},
+            "friction": {"law": "friction10", "fixed_point": list(TARGET)},
+            "time": {"dt": 0.005, "t_end": t_end, "output_every": 10**6, "splitting": "strang"},
+            "output": {"snapshot_times": [float(t) for t in np.arange(0.0, t_end + 1e-9, 0.02)],
+                       "diagnostics": ["count"]}}
+
+
+def convergence(cfg: dict, taus=(markov.TAU_EVAL,)) -> list[dict]:
+    """Run a scene; the multi-body convergence summary at each shape time in ``taus``."""
+    tr = trajectories(Beach(cfg).run())
+    return [markov.convergence_summary(tr, TARGET, float(t)) for t in taus]
+
+
+def _row(label, summaries, tau):
+    m = [s["metric"] for s in summaries]
+    r = [s["n_reached"] / s["n_pebbles"] for s in summaries]
+    return f"| {label} | {tau:g} | {np.nanmean(m):.4f} ({np.nanmin(m):.4f} - {np.nanmax(m):.4f}) | " \
+           f"{np.mean(r):.3f} |"
+
+
+def tables(seeds=(1, 2, 3)) -> str:
+    """The Markdown tables of ``docs/repro_beach.md`` (sorting vs mixed, Pe and rate sweeps, shape drift)."""
+    tau = markov.TAU_EVAL
+    out = [f"Deterministic self-dual flow from {SEGREGATION_CENTER}: distance {deterministic_distance(SEGREGATION_CENTER, tau):.4f} "
+           f"at tau = {tau:g}, {deterministic_distance(SEGREGATION_CENTER, tau / 3):.4f} at tau = {tau / 3:g}.", "",
+           "| beach | tau | convergence metric, mean (min - max) over seeds | fraction reaching tau |",
+           "|---|---|---|---|"]
+    for sort, label in ((True, "sorting, Pe = 1e5, k = 50"), (False, "mixed (no transport)")):
+        res = [convergence(sigma_scene(sort, s), (tau / 3, tau)) for s in seeds]
+        out.append(_row(label, [r[0] for r in res], tau / 3))
+        out.append(_row(label, [r[1] for r in res], tau))
+    out += ["", "Segregation number (k = 50) and transport rate (Pe = 1e5):", "",
+            "| beach | tau | convergence metric, mean (min - max) over seeds | fraction reaching tau |",
+            "|---|---|---|---|"]
+    for pe in (1e2, 1e3, 1e4):
+        res = [convergence(sigma_scene(True, s, segregation_number=pe), (tau,))[0] for s in seeds]
+        out.append(_row(f"sorting, Pe = {pe:g}, k = 50", res, tau))
+    for k in (0.5, 5.0):
+        res = [convergence(sigma_scene(True, s, restoring_rate=k), (tau,))[0] for s in seeds]
+        out.append(_row(f"sorting, Pe = 1e5, k = {k:g}", res, tau))
+    for sd in (0.0, 200.0):
+        res = [convergence(sigma_scene(True, s, segregation_number=1e3, shape_drift=sd), (tau,))[0] for s in seeds]
+        out.append(_row(f"sorting, Pe = 1e3, k = 50, shape drift {sd:g} m/time", res, tau))
+    return "\n".join(out) + "\n"
+
+
+if __name__ == "__main__":
+    sys.stdout.write(tables())
