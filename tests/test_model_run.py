@@ -199,3 +199,26 @@ def test_snapshots_hold_every_pebble_at_their_times():
     at = ds["total_count"].sel(time=[0.0, 0.04, 0.2], method="nearest").values
     np.testing.assert_array_equal(ds["snapshot_count"].values[[0, 1, 3]], at)
     assert ds.sizes["obs"] == ds["snapshot_count"].sum()
+
+
+def test_open_beach_reuses_slots_and_keeps_ids_and_entry_times():
+    """Supply and export turn the population over many times: cold slots are compacted, ids stay unique,
+    every pebble's entry time is the time it was supplied (at or before the snapshot)."""
+    cfg = _scene(("transport", "supply", "export"), n=50, steps=400,
+                 transport={"drift_speed": 20.0, "pivot_length": 500.0, "diffusivity": 0.1},
+                 supply={"rate": 2000.0, "x_min": 4.0, "x_max": 5.0},
+                 output={"snapshot_times": [1.0, 2.0, 4.0]})
+    b = Beach(cfg)
+    ds = b.run()
+    assert int(ds["exported_count"][-1]) > 10 * (50 + 0)  # many times the standing population left
+    assert b.state.pid.size < int(ds["supplied_count"][-1])  # slots were reused
+    counts = ds["snapshot_count"].values
+    ends = np.cumsum(counts)
+    for k, t in enumerate(ds["snapshot_time"].values):
+        sl = slice(ends[k] - counts[k], ends[k])
+        pid = ds["pebble_id"].values[sl]
+        assert np.unique(pid).size == pid.size
+        t_in = ds["pebble_t_entry"].values[sl]
+        assert np.all(t_in <= t + 1e-12)
+        assert np.all(pid >= 50)  # the initial pebbles were swept out long ago
+    assert int(ds["total_count"][-1]) == b.pebbles()["pid"].size

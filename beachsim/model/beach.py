@@ -85,8 +85,9 @@ class Beach:
             if p.operator == "modifier" and "abrasion" in procs:
                 p.modify(procs["abrasion"])
         ini = cfg["initial"]
-        expect = ini["count"] + (cfg["supply"]["rate"] * cfg["time"]["t_end"] if "supply" in procs else 0)
-        state = PebbleState(ctx.n_cells, capacity=int(1.1 * expect) + 16)
+        # room for the initial pebbles and some supply; the arrays grow (x1.5) and reuse slots when needed
+        extra = cfg["supply"]["rate"] * 20 * cfg["time"]["dt"] if "supply" in procs else 0
+        state = PebbleState(ctx.n_cells, capacity=int(1.25 * ini["count"] + extra) + 16)
         state.totals["initial_volume"] = add_population(
             state, ctx.rngs["initial"], ini["count"], ini, cfg["abrasion"]["sand_threshold"], ctx, 0.0, "initial")
         return ctx, procs, state
