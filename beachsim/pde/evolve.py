@@ -46,7 +46,7 @@ _DIAG_ATTRS = {
 def _check_semi_axes(semi_axes):
     try:
         vals = [float(v) for v in semi_axes]
-    except TypeError:
+    except (TypeError, ValueError):
         raise ValueError(f"semi_axes must be a sequence of 3 positive lengths (mm); got {semi_axes!r}") from None
     if len(vals) != 3:
         raise ValueError(f"semi_axes must have 3 entries (mm); got {len(vals)}: {semi_axes!r}")
