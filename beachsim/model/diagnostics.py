@@ -212,3 +212,16 @@ class Diagnostics:
         a = state.active()
         return {"pebble_id": a["pid"], "pebble_x": a["x"], "pebble_u1": a["u1"], "pebble_u2": a["u2"],
                 "pebble_u3": a["u3"], "pebble_tau": a["tau"], "pebble_t_entry": a["t_entry"]}
+
+
+def output_table_markdown() -> str:
+    """Markdown table of the output variables (from :data:`META` and :data:`SNAPSHOT_META`)."""
+    rows = ["| variable | dims | units | description |", "|---|---|---|---|"]
+    for k, (dims, _, attrs, diag) in META.items():
+        when = "always" if diag is None else f"diagnostic `{diag}`"
+        rows.append(f"| `{k}` | {', '.join(dims)} | {attrs['units']} | {attrs['long_name']} ({when}) |")
+    rows.append("| `snapshot_time`, `snapshot_count` | snapshot | 1 | time and number of pebbles of each snapshot "
+                "(`snapshot_count` is the CF `sample_dimension` count of `obs`) |")
+    for k, (_, attrs) in SNAPSHOT_META.items():
+        rows.append(f"| `{k}` | obs | {attrs['units']} | {attrs['long_name']} (snapshots) |")
+    return "\n".join(rows) + "\n"

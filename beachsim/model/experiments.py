@@ -21,6 +21,7 @@ import sys
 import numpy as np
 
 from beachsim import markov
+from beachsim.flows import critical_friction
 from beachsim.markov_experiments import SEGREGATION_CENTER, TARGET, deterministic_distance
 from beachsim.model.beach import Beach
 from beachsim.model.trajectories import trajectories
@@ -64,11 +65,37 @@ def convergence(cfg: dict, taus=(markov.TAU_EVAL,)) -> list[dict]:
     return [markov.convergence_summary(tr, TARGET, float(t)) for t in taus]
 
 
+def initial_pebbles(cfg: dict) -> np.ndarray:
+    """The t = 0 pebbles of a scene as multi-body rows ``(y1, y2, y3)`` (the same draw as the beach run)."""
+    c = dict(cfg, processes=[], time=dict(cfg["time"], t_end=cfg["time"]["dt"]),
+             output=dict(cfg["output"], snapshot_times=[0.0]))
+    ds = Beach(c).run()
+    u1, u2, u3 = (ds[f"pebble_u{i}"].values for i in (1, 2, 3))
+    return np.stack([u1 / u3, u2 / u3, u3], axis=1)
+
+
+def markov_reference(sigma, seed: int, tau: float = markov.TAU_EVAL, dt: float = 1e-3) -> dict:
+    """The multi-body process with omission ``sigma`` (None: none) from the sigma scene's pebbles."""
+    cfg = sigma_scene(True, seed)
+    y0 = initial_pebbles(cfg)
+    nu_s, nu_r = critical_friction(*TARGET, "friction10")
+    n = y0.shape[0]
+    ds = markov.simulate(y0, n_steps=int(3 * n * tau / dt) + 10 * n, dt=dt, nu_s=nu_s, nu_r=nu_r,
+                         law="friction10", draw="sigma" if sigma else "uncorrelated", sigma=sigma, seed=seed,
+                         record_every=max(1, n // 2), sand_size=1e-3, tau_end=1.05 * tau, target=TARGET)
+    return markov.convergence_summary(ds, TARGET, tau)
+
+
 def _row(label, summaries, tau):
-    m = [s["metric"] for s in summaries]
+    m = np.array([s["metric"] for s in summaries])
     r = [s["n_reached"] / s["n_pebbles"] for s in summaries]
-    return f"| {label} | {tau:g} | {np.nanmean(m):.4f} ({np.nanmin(m):.4f} - {np.nanmax(m):.4f}) | " \
-           f"{np.mean(r):.3f} |"
+    o = [s["n_omitted_before"] / s["n_pebbles"] for s in summaries]
+    val = "no pebble reached tau" if np.all(np.isnan(m)) else \
+        f"{np.nanmean(m):.4f} ({np.nanmin(m):.4f} - {np.nanmax(m):.4f})"
+    return f"| {label} | {tau:g} | {val} | {np.mean(r):.3f} | {np.mean(o):.3f} |"
+
+
+_HEAD = "| beach | tau | convergence metric, mean (min - max) over seeds | fraction reaching tau | fraction omitted |"
 
 
 def tables(seeds=(1, 2, 3)) -> str:
@@ -76,15 +103,13 @@ def tables(seeds=(1, 2, 3)) -> str:
     tau = markov.TAU_EVAL
     out = [f"Deterministic self-dual flow from {SEGREGATION_CENTER}: distance {deterministic_distance(SEGREGATION_CENTER, tau):.4f} "
            f"at tau = {tau:g}, {deterministic_distance(SEGREGATION_CENTER, tau / 3):.4f} at tau = {tau / 3:g}.", "",
-           "| beach | tau | convergence metric, mean (min - max) over seeds | fraction reaching tau |",
-           "|---|---|---|---|"]
+           _HEAD, "|---|---|---|---|---|"]
     for sort, label in ((True, "sorting, Pe = 1e5, k = 50"), (False, "mixed (no transport)")):
         res = [convergence(sigma_scene(sort, s), (tau / 3, tau)) for s in seeds]
         out.append(_row(label, [r[0] for r in res], tau / 3))
         out.append(_row(label, [r[1] for r in res], tau))
     out += ["", "Segregation number (k = 50) and transport rate (Pe = 1e5):", "",
-            "| beach | tau | convergence metric, mean (min - max) over seeds | fraction reaching tau |",
-            "|---|---|---|---|"]
+            _HEAD, "|---|---|---|---|---|"]
     for pe in (1e2, 1e3, 1e4):
         res = [convergence(sigma_scene(True, s, segregation_number=pe), (tau,))[0] for s in seeds]
         out.append(_row(f"sorting, Pe = {pe:g}, k = 50", res, tau))
@@ -94,6 +119,12 @@ def tables(seeds=(1, 2, 3)) -> str:
     for sd in (0.0, 200.0):
         res = [convergence(sigma_scene(True, s, segregation_number=1e3, shape_drift=sd), (tau,))[0] for s in seeds]
         out.append(_row(f"sorting, Pe = 1e3, k = 50, shape drift {sd:g} m/time", res, tau))
+    out += ["", "The multi-body process (`beachsim.markov.simulate`, relative step 1e-3, sigma rule "
+            f"`{markov.DEFAULT_SIGMA_RULE}`) from the same pebbles:", "",
+            _HEAD.replace("beach", "process"), "|---|---|---|---|---|"]
+    for sig in (None, 2.0, 0.5, 0.1):
+        res = [markov_reference(sig, s, tau) for s in seeds]
+        out.append(_row(f"multi-body, sigma = {sig}" if sig else "multi-body, no omission", res, tau))
     return "\n".join(out) + "\n"
 
 
