@@ -142,3 +142,16 @@ def test_key_declaration_is_complete():
             # the default satisfies its own declaration
             from beachsim.model.schema import _check_value
             _check_value(key, key.default, dotted, "<schema>")
+
+
+def test_docs_hold_the_generated_tables():
+    """docs/beach_model.md carries the tables generated from the declarations (so they cannot drift)."""
+    from pathlib import Path
+
+    from beachsim.model import PROCESSES, process_table_markdown, variables_table_markdown
+    from beachsim.model.diagnostics import output_table_markdown
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "beach_model.md").read_text()
+    for table in (schema_markdown(heading_level=3), process_table_markdown(list(PROCESSES.values())),
+                  variables_table_markdown(), output_table_markdown()):
+        assert table.strip() in text
