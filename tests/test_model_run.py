@@ -82,10 +82,13 @@ def test_output_does_not_depend_on_thread_count():
     assert one.attrs == two.attrs
 
 
-def test_too_many_threads_is_a_clear_error():
+def test_too_many_threads_is_a_clear_error(tmp_path):
     import numba
-    with pytest.raises(ValueError, match="threads must be <="):
-        Beach(_scene(("transport",), threads=numba.config.NUMBA_NUM_THREADS + 1)).run()
+
+    from beachsim.model import ConfigError
+    with pytest.raises(ConfigError, match="threads: must be <="):
+        Beach(_scene(("transport",), threads=numba.config.NUMBA_NUM_THREADS + 1)).run(tmp_path / "x.nc")
+    assert not (tmp_path / "x.nc").exists()
 
 
 def test_netcdf_equals_memory_and_is_cf(tmp_path):

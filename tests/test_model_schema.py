@@ -50,7 +50,7 @@ def test_unknown_section_suggests():
 
 
 @pytest.mark.parametrize("cfg, key, fragment", [
-    ({"domain": {"length": -1.0}}, "domain.length", "(0, inf)"),
+    ({"domain": {"length": -1.0}}, "domain.length", "[1e-06, inf)"),
     ({"domain": {"n_cells": 2.5}}, "domain.n_cells", "integer"),
     ({"domain": {"n_cells": True}}, "domain.n_cells", "integer"),
     ({"time": {"dt": "0.1"}}, "time.dt", "number"),

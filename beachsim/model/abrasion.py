@@ -211,6 +211,7 @@ class Friction(Process):
         super().__init__(cfg, ctx)
         f = self.params
         if f["nu_s"] is None:
+            # positive everywhere in the open Zingg triangle for both laws (eq neccond1)
             self.nu_s, self.nu_r = critical_friction(f["fixed_point"][0], f["fixed_point"][1], f["law"])
         else:
             self.nu_s, self.nu_r = f["nu_s"], f["nu_r"]

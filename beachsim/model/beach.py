@@ -5,6 +5,7 @@ import datetime
 import json
 import os
 
+import numba
 import xarray as xr
 
 from beachsim import __version__
@@ -12,7 +13,7 @@ from beachsim.model.abrasion import Abrasion, Friction
 from beachsim.model.diagnostics import Diagnostics, Grid
 from beachsim.model.driver import Driver
 from beachsim.model.process import Context, Process, check_inputs, make_rngs
-from beachsim.model.schema import validate_config
+from beachsim.model.schema import ConfigError, validate_config
 from beachsim.model.state import PebbleState
 from beachsim.model.supply import Supply, add_population
 from beachsim.model.transport import Export, Transport, segregation_number
@@ -60,6 +61,9 @@ class Beach:
         self.config = validate_config(config, source, extra_processes=tuple(n for n in extra if n not in PROCESSES))
         self.source = source
         check_inputs([self.classes[n] for n in self.config["processes"]])
+        if self.config["threads"] > numba.config.NUMBA_NUM_THREADS:
+            raise ConfigError(source, "threads", f"must be <= {numba.config.NUMBA_NUM_THREADS} (numba's thread "
+                              f"pool on this machine); got {self.config['threads']}")
         self.state: PebbleState | None = None
         self._driver: Driver | None = None
         self._stop_early = False
@@ -117,7 +121,7 @@ class Beach:
             attrs.update(p.attrs())
         return attrs
 
-    def run(self, out: str | os.PathLike | None = None, *, stop=None) -> xr.Dataset:
+    def run(self, out: str | os.PathLike | None = None, *, stop=None, load: bool = True) -> xr.Dataset:
         """Run the scene from t = 0.
 
         Parameters
@@ -128,6 +132,9 @@ class Beach:
         stop : callable or object with ``is_set()``, optional
             Checked between steps; when true the run stops and the output is
             marked ``run_status = "interrupted"`` (also :meth:`request_stop`).
+        load : bool
+            With ``out``: read the file back into memory (default) or open it
+            lazily (``xarray.open_dataset``; close it when done).
 
         Returns
         -------
@@ -159,7 +166,8 @@ class Beach:
         finally:
             self._stop_early = False
         if out is not None:
-            return xr.load_dataset(out, decode_coords="all")
+            opener = xr.load_dataset if load else xr.open_dataset
+            return opener(out, decode_coords="all")
         return writer.dataset()
 
     def pebbles(self) -> dict:

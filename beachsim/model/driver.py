@@ -100,12 +100,8 @@ class Driver:
 
     def run(self, stop=None) -> str:
         """Run to ``t_end`` or a stop request; returns ``"completed"`` or ``"interrupted"``."""
-        threads = self.cfg["threads"]
-        if threads > numba.config.NUMBA_NUM_THREADS:
-            raise ValueError(f"threads must be <= {numba.config.NUMBA_NUM_THREADS} (numba's thread pool on this "
-                             f"machine); got {threads}")
         old = numba.get_num_threads()
-        numba.set_num_threads(threads)
+        numba.set_num_threads(self.cfg["threads"])  # checked against the pool by Beach
         status = "interrupted"
         started = datetime.datetime.now(datetime.timezone.utc)
         try:

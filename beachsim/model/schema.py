@@ -124,7 +124,7 @@ SCHEMA: dict[str, Any] = {
                      choices=PROCESS_NAMES),
     "domain": {
         "length": Key("float", 30.0, "m", "cross-shore length L; x = 0 seaward edge, x = L berm crest",
-                      lo=0.0, lo_open=True),
+                      lo=1e-6),
         "n_cells": Key("int", 30, "1", "number of cells of equal width", lo=1, hi=10**6),
         "origin_lon": Key("float", None, "degrees_east", "longitude of x = 0 (None: no lon/lat output)",
                           lo=-180.0, hi=180.0, nullable=True),
@@ -185,7 +185,8 @@ SCHEMA: dict[str, Any] = {
     },
     "time": {
         "dt": Key("float", 0.01, "time unit", "time step of the splitting", lo=0.0, lo_open=True),
-        "t_end": Key("float", 2.0, "time unit", "end time", lo=0.0, lo_open=True),
+        "t_end": Key("float", 2.0, "time unit", "end time (rounded up to a whole number of steps)", lo=0.0,
+                     lo_open=True),
         "splitting": Key("str", "strang", "-", "operator splitting of transport and abrasion",
                          choices=("lie", "strang")),
         "output_every": Key("int", 10, "steps", "steps between output times (t = 0 and t_end always)",
@@ -262,8 +263,10 @@ def _check_value(key: Key, value, dotted: str, source: str, choices=None):
     if t == "str":
         if not isinstance(value, str):
             fail("must be a string")
-        if (choices or key.choices) is not None and value not in (choices or key.choices):
-            fail("is not an allowed choice")
+        allowed = choices or key.choices
+        if allowed is not None and value not in allowed:
+            close = difflib.get_close_matches(value, list(allowed), n=1, cutoff=0.6)
+            fail("is not an allowed choice" + (f" (did you mean {close[0]!r}?)" if close else ""))
         return value
     if t.endswith("_list"):
         if not isinstance(value, (list, tuple)):
@@ -277,7 +280,9 @@ def _check_value(key: Key, value, dotted: str, source: str, choices=None):
             try:
                 out.append(_check_value(item, v, f"{dotted}[{i}]", source, choices))
             except ConfigError:
-                fail(f"entry {i} ({v!r}) is not allowed")
+                close = difflib.get_close_matches(v, list(choices or key.choices or ()), n=1, cutoff=0.6) \
+                    if isinstance(v, str) else []
+                fail(f"entry {i} ({v!r}) is not allowed" + (f" (did you mean {close[0]!r}?)" if close else ""))
         if t == "str_list" and len(set(out)) != len(out):
             fail("must not repeat an entry")
         return out
@@ -357,7 +362,8 @@ def _check_relations(c: dict, source: str) -> None:
             raise ConfigError(source, "processes", f"{needs!r} requires {need!r}; got {procs!r}")
     for sec in ("initial", "supply"):
         p = c[sec]
-        xmax = L if p["x_max"] is None else p["x_max"]
+        # default upper ends: the domain length (initial), the seaward cell (supply)
+        xmax = p["x_max"] if p["x_max"] is not None else (L if sec == "initial" else L / c["domain"]["n_cells"])
         if not p["x_min"] < xmax <= L:
             raise ConfigError(source, f"{sec}.x_max", f"need {sec}.x_min < {sec}.x_max <= domain.length = {L}; "
                               f"got x_min={p['x_min']!r}, x_max={p['x_max']!r}")

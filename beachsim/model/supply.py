@@ -92,11 +92,8 @@ class Supply(Process):
     def __init__(self, cfg, ctx: Context):
         super().__init__(cfg, ctx)
         self.p = dict(self.params)
-        if self.p["x_max"] is None:
-            self.p["x_max"] = min(ctx.dx, ctx.length)
-        if not self.p["x_min"] < self.p["x_max"]:
-            raise ValueError(f"supply.x_min must be < supply.x_max (the seaward cell ends at {ctx.dx} m); "
-                             f"got x_min={self.p['x_min']!r}")
+        if self.p["x_max"] is None:  # the seaward cell (the schema checked x_min < dx)
+            self.p["x_max"] = ctx.dx
         self.sand = cfg["abrasion"]["sand_threshold"]
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
