@@ -251,3 +251,12 @@ def test_bad_support_function_shape():
 
 def test_convexity_error_class_is_exported():
     assert issubclass(ConvexityLostError, RuntimeError)
+
+
+# ---------------------------------------------------------------- eq (Bloore2)
+def test_bloore_sphere_stability_threshold_from_the_pde():
+    """Eq (Bloore2): a sphere abraded by spheres of radius r is stable iff R / r < 3 (degree 2);
+    linear theory gives 9 for degree 3. Measured from the PDE's right-hand side by bisection."""
+    from beachsim.pde.repro import bloore
+    assert bloore(2)["critical_R_over_r"] == pytest.approx(3.0, abs=1e-3)      # O(eps) = 1e-4 shift
+    assert bloore(3)["critical_R_over_r"] == pytest.approx(9.0, abs=1e-3)
