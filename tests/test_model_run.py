@@ -225,3 +225,27 @@ def test_open_beach_reuses_slots_and_keeps_ids_and_entry_times():
         assert np.all(t_in <= t + 1e-12)
         assert np.all(pid >= 50)  # the initial pebbles were swept out long ago
     assert int(ds["total_count"][-1]) == b.pebbles()["pid"].size
+
+
+def _drift_abrasion_x(splitting, dt, t_end=0.4):
+    """Final positions of two pebbles drifting by size (exact for a fixed size, D = 0) while abrading."""
+    cfg = {"seed": 2, "processes": ["transport", "abrasion"], "domain": {"length": 1000.0, "n_cells": 1},
+           "initial": {"count": 2, "length_distribution": "loguniform", "min_length": 30.0, "max_length": 60.0,
+                       "shape_distribution": "fixed", "y1": 0.5, "y2": 0.8, "x_min": 500.0, "x_max": 500.001},
+           "transport": {"law": "uniform_drift", "diffusivity": 0.0, "drift_speed": 10.0, "pivot_length": 100.0},
+           "abrasion": {"scheme": "rk4", "max_rel_change": 0.01},
+           "time": {"dt": dt, "t_end": t_end, "splitting": splitting, "output_every": 10**6}}
+    b = Beach(cfg)
+    b.run()
+    p = b.pebbles()
+    return p["x"][np.argsort(p["pid"])]
+
+
+@pytest.mark.parametrize("splitting, order", [("lie", 1), ("strang", 2)])
+def test_splitting_order(splitting, order):
+    """Transport is exact for a frozen size and abrasion is RK4, so the error in x is the splitting's:
+    first order for Lie (a left Riemann sum of the drift), second for Strang (the trapezoid)."""
+    ref = _drift_abrasion_x("strang", 0.4 / 1024)
+    err = np.array([np.abs(_drift_abrasion_x(splitting, 0.4 / n) - ref).max() for n in (8, 16, 32)])
+    observed = np.log2(err[:-1] / err[1:])
+    assert np.all(np.abs(observed - order) < 0.1), observed
