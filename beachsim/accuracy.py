@@ -38,8 +38,8 @@ from beachsim._validate import check_choice, check_in_range, check_positive, che
 from beachsim.friction import law_code
 from beachsim.unified import SCHEMES, box_coefficients, unified_rates_any
 
-__all__ = ["Level", "LEVELS", "LEVEL_NAMES", "DEFAULT_LEVEL", "MARKOV_KEYS", "SCENE_KEYS", "resolve",
-           "apply_to_scene", "mean_field_limit", "mean_field_rates", "population_statistics"]
+__all__ = ["Level", "LEVELS", "LEVEL_NAMES", "DEFAULT_LEVEL", "TARGETS", "resolve", "scene_target",
+           "apply_to_scene", "level_table", "mean_field_limit", "mean_field_rates", "population_statistics"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,10 @@ class Level:
         Sub-step limit of the beach model's abrasion (``abrasion.max_rel_change``), 1.
     beach_splitting : str
         Operator splitting of transport and abrasion (``time.splitting``).
+    flow_method : str
+        Integrator of the deterministic flows (``beachsim.flows``, ``method``).
+    flow_rtol : float
+        Its relative tolerance (``rtol``).
     """
 
     markov_scheme: str
@@ -72,6 +76,8 @@ class Level:
     beach_dt: float
     beach_max_rel: float
     beach_splitting: str
+    flow_method: str
+    flow_rtol: float
 
 
 LEVEL_NAMES = ("fast", "balanced", "reference")
@@ -88,6 +94,8 @@ LEVELS: dict[str, Level] = {
         beach_dt=0.02,
         beach_max_rel=0.1,
         beach_splitting="lie",
+        flow_method="DOP853",
+        flow_rtol=1e-6,
     ),
     "balanced": Level(
         markov_scheme="euler",
@@ -97,6 +105,8 @@ LEVELS: dict[str, Level] = {
         beach_dt=0.01,
         beach_max_rel=0.05,
         beach_splitting="strang",
+        flow_method="DOP853",
+        flow_rtol=1e-10,
     ),
     "reference": Level(
         markov_scheme="euler",
@@ -106,20 +116,30 @@ LEVELS: dict[str, Level] = {
         beach_dt=0.0025,
         beach_max_rel=0.02,
         beach_splitting="strang",
+        flow_method="DOP853",
+        flow_rtol=1e-12,
     ),
 }
 
-#: settings of ``beachsim.markov.simulate`` a level fixes -> Level attribute
-MARKOV_KEYS = {"scheme": "markov_scheme", "dt": "markov_dt", "max_rel_change": "markov_max_rel"}
-#: dotted beach-scene keys a level fixes -> Level attribute
-SCENE_KEYS = {"time.dt": "beach_dt", "time.splitting": "beach_splitting", "abrasion.scheme": "beach_scheme",
-              "abrasion.max_rel_change": "beach_max_rel"}
-_TARGETS = {"markov": MARKOV_KEYS, "beach": SCENE_KEYS}
+#: target -> {setting key -> Level attribute}. ``markov`` and ``flows`` are keyword arguments of
+#: ``beachsim.markov.simulate`` and of the ``beachsim.flows`` functions; the others are dotted keys
+#: of a scene: ``beach`` the beach model's, ``flow_scene`` and ``sigma_sweep`` the experiment scenes'.
+TARGETS: dict[str, dict[str, str]] = {
+    "markov": {"scheme": "markov_scheme", "dt": "markov_dt", "max_rel_change": "markov_max_rel"},
+    "flows": {"method": "flow_method", "rtol": "flow_rtol"},
+    "beach": {"time.dt": "beach_dt", "time.splitting": "beach_splitting", "abrasion.scheme": "beach_scheme",
+              "abrasion.max_rel_change": "beach_max_rel"},
+    "flow_scene": {"experiment.method": "flow_method", "experiment.rtol": "flow_rtol"},
+    "sigma_sweep": {"sweep.dt": "markov_dt"},
+}
+#: the experiment kinds of ``beachsim.scenarios`` and the target of their numerical settings
+_EXPERIMENT_TARGETS = {"steady_state": "flow_scene", "self_dual": "flow_scene", "sigma_sweep": "sigma_sweep"}
 _SPLITTINGS = ("lie", "strang")
+_FLOW_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 
 
 def _check_setting(key: str, value: Any) -> Any:
-    """Validate one concrete setting (what the level or the caller gives)."""
+    """Validate one concrete setting (what the level or the caller gives); returns it normalised."""
     leaf = key.rsplit(".", 1)[-1]
     if leaf == "scheme":
         check_choice(value, key, SCHEMES)
@@ -127,15 +147,22 @@ def _check_setting(key: str, value: Any) -> Any:
     if leaf == "splitting":
         check_choice(value, key, _SPLITTINGS)
         return value
+    if leaf == "method":
+        check_choice(value, key, _FLOW_METHODS)
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{key} must be a number; got {value!r}")
+    value = float(value)
     if leaf == "dt":
-        if isinstance(value, bool):
-            raise ValueError(f"{key} must be a number in (0, inf); got {value!r}")
-        check_positive(value, key)
-        return float(value)
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{key} must be a finite number in (0, inf); got {value!r}")
+        return value
+    if leaf == "rtol":
+        return check_in_range(value, key, 0.0, 1e-3, lo_open=True)
     if leaf == "max_rel_change":
-        # the largest range any consumer accepts; the model's schema narrows it
+        # the widest range any consumer accepts; the model's schema narrows it
         return check_in_range(value, key, 0.0, 1.0, lo_open=True, hi_open=True)
-    raise ValueError(f"unknown setting {key!r}")  # pragma: no cover - keys come from the tables
+    raise ValueError(f"unknown setting {key!r}")  # pragma: no cover - keys come from TARGETS
 
 
 def resolve(level: str | None = None, target: str = "markov", **explicit: Any) -> dict[str, Any]:
@@ -145,21 +172,23 @@ def resolve(level: str | None = None, target: str = "markov", **explicit: Any) -
     ----------
     level : {"fast", "balanced", "reference"} or None
         The accuracy level; None means :data:`DEFAULT_LEVEL`.
-    target : {"markov", "beach"}
-        ``"markov"``: keys ``scheme``, ``dt`` (relative step, time/mm) and
-        ``max_rel_change`` of :func:`beachsim.markov.simulate`;
-        ``"beach"``: the dotted scene keys ``time.dt`` (model time units),
-        ``time.splitting``, ``abrasion.scheme``, ``abrasion.max_rel_change``.
+    target : {"markov", "flows", "beach", "flow_scene", "sigma_sweep"}
+        Which settings (:data:`TARGETS`): ``"markov"`` gives ``scheme``, ``dt``
+        (relative step, time/mm) and ``max_rel_change`` of
+        :func:`beachsim.markov.simulate`; ``"flows"`` gives ``method`` and
+        ``rtol`` of the :mod:`beachsim.flows` functions; ``"beach"`` the dotted
+        scene keys ``time.dt`` (model time units), ``time.splitting``,
+        ``abrasion.scheme``, ``abrasion.max_rel_change``; ``"flow_scene"`` and
+        ``"sigma_sweep"`` those of the experiment scenes.
     **explicit
-        Settings given by the user (keys as above; for ``"beach"`` pass them in a
-        dict: ``resolve("fast", "beach", **{"time.dt": 0.005})``). A value of
-        None means "not given".
+        Settings given by the user (keys as above; dotted keys through a dict:
+        ``resolve("fast", "beach", **{"time.dt": 0.005})``). None means "not given".
 
     Returns
     -------
     dict
         Every key of the target with its value, plus ``"accuracy"`` (the level)
-        and ``"overridden"`` (sorted keys that came from ``explicit``).
+        and ``"overridden"`` (sorted keys whose value came from ``explicit``).
 
     Raises
     ------
@@ -169,8 +198,8 @@ def resolve(level: str | None = None, target: str = "markov", **explicit: Any) -
     """
     level = DEFAULT_LEVEL if level is None else level
     check_choice(level, "accuracy", LEVEL_NAMES)
-    check_choice(target, "target", tuple(_TARGETS))
-    keys = _TARGETS[target]
+    check_choice(target, "target", tuple(TARGETS))
+    keys = TARGETS[target]
     for k in explicit:
         if k not in keys:
             raise ValueError(f"{k!r} is not a setting an accuracy level controls for target {target!r}; "
@@ -190,21 +219,34 @@ def resolve(level: str | None = None, target: str = "markov", **explicit: Any) -
     return out
 
 
-def apply_to_scene(scene: dict) -> dict:
-    """Fill the numerical settings of a raw beach-model scene from its ``accuracy`` key.
+def scene_target(scene: dict) -> str:
+    """The :data:`TARGETS` entry of a raw scene: ``"beach"``, or that of its experiment kind."""
+    exp = scene.get("experiment")
+    if isinstance(exp, dict) and "kind" in exp:
+        kind = exp["kind"]
+        if kind not in _EXPERIMENT_TARGETS:
+            raise ValueError(f"experiment.kind must be one of {sorted(_EXPERIMENT_TARGETS)} for an accuracy "
+                             f"level; got {kind!r}")
+        return _EXPERIMENT_TARGETS[kind]
+    return "beach"
 
-    Meant to run on the scene as written by the user, *before* the schema's
-    defaults are filled in (so that a key the user wrote is told apart from a
-    default). Keys the scene sets itself are kept (explicit settings win);
-    the others of :data:`SCENE_KEYS` get the level's value. The ``accuracy``
-    key is removed and the resolved level is returned under ``"accuracy"``
-    so the model can write it to the output's attributes; a scene without
-    ``accuracy`` is returned unchanged (a copy).
+
+def apply_to_scene(scene: dict) -> dict:
+    """Fill the numerical settings of a raw scene from its top-level ``accuracy`` key.
+
+    Meant to run on the scene as written by the user (TOML parsed, overrides
+    applied), *before* the schema's defaults are filled in, so that a key the
+    user wrote is told apart from a default. Keys the scene sets itself are
+    kept (explicit settings win); the other keys of the scene's target
+    (:func:`scene_target`, :data:`TARGETS`) get the level's value. The
+    ``accuracy`` key is kept, holding the level, so the model can write it to
+    the output's attributes. A scene without ``accuracy`` is returned
+    unchanged (a copy): its defaults stay those of the schema.
 
     Parameters
     ----------
     scene : dict
-        Nested scene dict (``{"time": {"dt": ...}, "accuracy": "fast", ...}``).
+        Nested scene dict (``{"accuracy": "fast", "time": {"dt": ...}, ...}``).
 
     Returns
     -------
@@ -220,23 +262,23 @@ def apply_to_scene(scene: dict) -> dict:
     if not isinstance(scene, dict):
         raise ValueError(f"scene must be a dict of sections; got {type(scene).__name__}")
     out = copy.deepcopy(scene)
-    if "accuracy" not in out:
+    if out.get("accuracy") is None:
         return out
-    level = out.pop("accuracy")
+    level = out["accuracy"]
+    keys = TARGETS[scene_target(out)]
     explicit = {}
-    for dotted in SCENE_KEYS:
+    for dotted in keys:
         sec, key = dotted.split(".")
         section = out.get(sec)
         if isinstance(section, dict) and section.get(key) is not None:
             explicit[dotted] = section[key]
-    settings = resolve(level, "beach", **explicit)
-    for dotted in SCENE_KEYS:
+    settings = resolve(level, scene_target(out), **explicit)
+    for dotted in keys:
         sec, key = dotted.split(".")
         section = out.setdefault(sec, {})
         if not isinstance(section, dict):
             raise ValueError(f"scene section {sec!r} must be a table (dict); got {section!r}")
         section[key] = settings[dotted]
-    out["accuracy"] = level
     return out
 
 
