@@ -175,3 +175,19 @@ def test_grid_rejects_bad_degree():
         SphereGrid(2)
     with pytest.raises(ValueError, match="too small"):
         SphereGrid(16, ntheta=10)
+
+
+def test_radial_rhs_reports_lost_star_shape_and_convexity():
+    from beachsim.pde.status import ST_NONCONVEX, ST_NOT_STAR
+    from beachsim.pde.stepping import _failure
+    from beachsim.pde.status import ConvexityLostError, StarShapeLostError
+    g = SphereGrid(12)
+    rep = RadialRep(g, 0.1, 0.01)
+    n_, info = rep.rhs(g.from_function(lambda x: 0.2 + x[2]))     # r < 0 below z = -0.2
+    assert n_ is None and info.status == ST_NOT_STAR
+    assert isinstance(_failure(info, 0.1, 1e-3, "radial"), StarShapeLostError)
+    # a peanut: star-shaped but with a saddle (negative Gauss curvature) at the waist
+    n_, info = rep.rhs(g.from_function(lambda x: 1.0 + 0.6 * x[2] ** 2))
+    assert n_ is None and info.status == ST_NONCONVEX
+    err = _failure(info, 0.1, 1e-3, "radial")
+    assert isinstance(err, ConvexityLostError) and "not positive" in str(err)

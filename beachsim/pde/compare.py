@@ -9,8 +9,6 @@ them in the (y1, y2) plane for the two cases of Figure 2.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import xarray as xr
 

@@ -11,7 +11,6 @@ box-equation trajectories of :mod:`beachsim.flows`, so the two overlay.
 """
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
@@ -23,7 +22,7 @@ from beachsim.flows import _VAR_ATTRS as _BOX_VAR_ATTRS
 from beachsim.friction import FRICTION_LAWS, law_code
 from beachsim.pde.radial import RadialRep
 from beachsim.pde.sphere_grid import SphereGrid
-from beachsim.pde.status import ST_OK, ConvexityLostError, StarShapeLostError
+from beachsim.pde.status import ST_NONCONVEX, ST_OK
 from beachsim.pde.stepping import integrate
 from beachsim.pde.support import SupportRep
 
@@ -158,7 +157,7 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
     check_positive(nu_r, "nu_r", allow_zero=True)
     friction = nu_s > 0.0 or nu_r > 0.0
     if law is not None:
-        check_choice(law, "law", [k for k in FRICTION_LAWS if k != "none"] + ["none"])
+        check_choice(law, "law", FRICTION_LAWS)
     if friction:
         if law is None or law == "none":
             raise ValueError(f"law must be 'friction10' or 'friction_multi' when nu_s={nu_s!r} or "
@@ -205,10 +204,13 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
         shape_attrs = {"initial_shape": "support function"}
     _, info0 = rep.rhs(u0)
     if info0.status != ST_OK:
-        what = "not convex" if info0.status == 1 else "not star-shaped about its centroid"
-        raise ValueError(f"the initial body ({shape_attrs['initial_shape']}) is {what} at degree {degree}: "
-                         f"smallest radius of curvature {info0.min_radius!r} mm at direction "
-                         f"{np.round(info0.where, 3).tolist()}; the allowed range is (0, inf)")
+        where = np.round(info0.where, 3).tolist()
+        if info0.status == ST_NONCONVEX:
+            raise ValueError(f"the initial body ({shape_attrs['initial_shape']}) is not convex at degree {degree}: "
+                             f"a principal radius of curvature is {info0.min_radius!r} mm at direction {where}; "
+                             "the allowed range is (0, inf) (a higher degree may resolve a sharp but convex body)")
+        raise ValueError(f"the initial body ({shape_attrs['initial_shape']}) is not star-shaped about its centroid "
+                         f"at degree {degree} (direction {where}): its radial function must be positive")
     w0 = np.sort(rep.widths(u0))
     if t_end is None:
         t_end = float(w0[0])
@@ -288,8 +290,3 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
         warnings.warn(f"pde.evolve: spectral tail energy reached {max_tail:.2g} > tail_warn={tail_warn:g} at "
                       f"degree {degree}; the shape is under-resolved, raise degree", RuntimeWarning, stacklevel=2)
     return ds
-
-
-# keep the error classes importable from here
-ConvexityLostError = ConvexityLostError
-StarShapeLostError = StarShapeLostError

@@ -252,9 +252,11 @@ def radial_from_support(h_alm, lmax, hmap, xyz):
     """Radial function on the grid of the body with support function ``h`` (origin inside).
 
     ``r(e) = min_{n . e > 0} h(n) / (n . e)``: a brute-force search over the
-    grid normals, then Newton refinement.
+    grid normals (every ``max(1, lmax // 16)``-th in each direction, so the
+    cost stays ~(16 / lmax)^2 N^2), then Newton refinement on the interpolant.
     """
     nt, nph = hmap.shape
+    stride = max(1, lmax // 16)
     out = np.empty((nt, nph))
     p = np.zeros(4)
     for i in range(nt):
@@ -262,8 +264,8 @@ def radial_from_support(h_alm, lmax, hmap, xyz):
             ex, ey, ez = xyz[0, i, j], xyz[1, i, j], xyz[2, i, j]
             best = np.inf
             bi, bj = i, j
-            for k in range(nt):
-                for q in range(nph):
+            for k in range(0, nt, stride):
+                for q in range(0, nph, stride):
                     proj = xyz[0, k, q] * ex + xyz[1, k, q] * ey + xyz[2, k, q] * ez
                     if proj > 1e-12:
                         v = hmap[k, q] / proj
@@ -272,7 +274,7 @@ def radial_from_support(h_alm, lmax, hmap, xyz):
             p[0], p[1], p[2] = ex, ey, ez
             w0 = np.array([xyz[0, bi, bj], xyz[1, bi, bj], xyz[2, bi, bj]])
             g, _ = refine_min(OBJ_RADIAL, h_alm, lmax, w0, p)
-            out[i, j] = g
+            out[i, j] = min(g, best)
     return out
 
 
