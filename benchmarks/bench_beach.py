@@ -58,8 +58,9 @@ def _time_numba(n, friction, threads, repeat):
     cfg = _scene(n, friction, threads=threads)
     ctx, procs, state = _built(cfg)
     T, A = procs["transport"], procs["abrasion"]
-    old = numba.get_num_threads()
+    old = numba.get_num_threads(), numba.get_parallel_chunksize()
     numba.set_num_threads(threads)
+    numba.set_parallel_chunksize(1)  # as the driver does
     try:
         dt = cfg["time"]["dt"]
         T.step(state, 0.0, dt)
@@ -73,7 +74,8 @@ def _time_numba(n, friction, threads, repeat):
             t2 = time.perf_counter()
             bt, ba = min(bt, t1 - t0), min(ba, t2 - t1)
     finally:
-        numba.set_num_threads(old)
+        numba.set_num_threads(old[0])
+        numba.set_parallel_chunksize(old[1])
     sub = A.substeps / max(A.pairs, 1)
     return bt / n * 1e9, ba / n * 1e9, sub
 
@@ -241,12 +243,21 @@ def run(quick: bool = False) -> str:
     n_py = 300 if quick else 2000
     repeat = 3 if quick else 7
     rows = []
+    # the machine is shared: alternate the configurations over rounds and keep each one's best
+    configs = [(f, t) for f in (False, True) for t in (1, 2) if t <= numba.config.NUMBA_NUM_THREADS]
+    best = {}
+    for _ in range(1 if quick else 3):
+        for cfg in configs:
+            tr, ab, sub = _time_numba(n_big, cfg[0], cfg[1], repeat)
+            old = best.get(cfg)
+            if old is None or tr + ab < old[0] + old[1]:
+                best[cfg] = (tr, ab, sub)
     for friction in (False, True):
         label = "friction10 (unified flow)" if friction else "collisional only"
         for threads in (1, 2):
-            if threads > numba.config.NUMBA_NUM_THREADS:
+            if (friction, threads) not in best:
                 continue
-            tr, ab, sub = _time_numba(n_big, friction, threads, repeat)
+            tr, ab, sub = best[(friction, threads)]
             rows.append((f"numba, {threads} thread{'s' * (threads > 1)}", label, n_big, tr, ab, tr + ab,
                          f"{sub:.2f}"))
         whole = _time_run(n_big, friction, 1)
@@ -263,7 +274,8 @@ def run(quick: bool = False) -> str:
         return "-" if not np.isfinite(v) else (f"{v:.0f}" if v >= 100 else f"{v:.1f}")
 
     lines = ["## Beach model step (issue 4)", "",
-             "ns per pebble-step; best of several steps after a warm-up. Scene: null-point transport on 200 "
+             "ns per pebble-step; best of several steps after a warm-up (numba rows: best of 3 rounds "
+             "alternating the configurations, the machine being shared). Scene: null-point transport on 200 "
              "cells, lognormal lengths (median 40 mm), dt = 0.01, Euler pair steps with sub-steps of at most 5 % "
              "change (`pair_step_substepped`). 'pairing + abrasion' includes binning by cell, the random "
              "matching and writing pairs contiguously.", "",

@@ -24,7 +24,6 @@ import datetime
 import math
 
 import numba
-import numpy as np
 
 from beachsim.model.state import PebbleState, compact
 
@@ -100,8 +99,11 @@ class Driver:
 
     def run(self, stop=None) -> str:
         """Run to ``t_end`` or a stop request; returns ``"completed"`` or ``"interrupted"``."""
-        old = numba.get_num_threads()
+        old = numba.get_num_threads(), numba.get_parallel_chunksize()
         numba.set_num_threads(self.cfg["threads"])  # checked against the pool by Beach
+        # hand out the 16 random streams one at a time: cells of a graded beach differ a lot in size,
+        # and each stream's work is fixed, so the schedule cannot change the result
+        numba.set_parallel_chunksize(1)
         status = "interrupted"
         started = datetime.datetime.now(datetime.timezone.utc)
         try:
@@ -134,7 +136,8 @@ class Driver:
             status = f"failed: {err}"
             raise
         finally:
-            numba.set_num_threads(old)
+            numba.set_num_threads(old[0])
+            numba.set_parallel_chunksize(old[1])
             elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
             attrs = {"steps_done": self.steps_done, "t_reached": self.steps_done * self.dt,
                      "wall_seconds": elapsed}
@@ -143,8 +146,3 @@ class Driver:
             self.writer.close(status, attrs)
         return status
 
-
-def volume_check(ds) -> float:
-    """Largest |volume_balance| relative to the initial plus supplied volume (0 to round-off)."""
-    ref = float(ds.attrs["initial_volume"]) + np.abs(ds["supplied_volume"]).max().item()
-    return float(np.abs(ds["volume_balance"]).max() / ref) if ref > 0 else 0.0

@@ -114,11 +114,11 @@ def stationary_cell_probabilities(t: dict, length: float, edges, u1, u2, u3) -> 
     code, p = law_parameters(t, length)
     edges = np.asarray(edges, dtype=float)
     v0 = np.array([drift_velocity(code, p, 0.0, a, b, c) for a, b, c in zip(u1, u2, u3)])
-    if code == 0:
-        k = t["restoring_rate"]
+    k = t["restoring_rate"]
+    if code == 0 and k > 0:
         m, sd = v0 / k, math.sqrt(D / k)
         cdf = ndtr((edges[None, :] - m[:, None]) / sd)
-    else:
+    else:  # a drift constant in x (uniform_drift, or null_point with k = 0 and only the shape term)
         lam = v0 / D
         # integral of exp(lam x) from 0 to e, shifted by its maximum to avoid overflow
         shift = np.maximum(lam * length, 0.0)
