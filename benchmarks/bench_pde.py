@@ -8,8 +8,9 @@ output times down to 2 % of the initial size; the error is the largest
 after a warm-up run (numba compilation excluded). The box equations
 (``flows.steady_state``, DOP853) are timed on the same pebbles for the
 speed-accuracy trade, with their distance from the PDE. Writes
-``docs/performance_pde.md`` (full run) and the figures
-``docs/figures/pde_cost.png`` and ``docs/figures/pde_fig2bc.png``.
+``docs/performance_pde.md`` and the figures ``docs/figures/pde_cost.png`` and
+``docs/figures/pde_fig2bc.png`` (full run only; ``quick`` writes the figures to
+``$TMPDIR``). The full run takes about 3 minutes on one core.
 """
 from __future__ import annotations
 
@@ -127,8 +128,9 @@ def run(quick: bool = False) -> str:
             fr_rows.append((L, fac, ds.attrs["n_steps_total"], max(_err(ds, fref)), ds.attrs["max_tail_energy"],
                             wall))
 
-    # figures
-    FIG.mkdir(parents=True, exist_ok=True)
+    # figures (full run only: a quick smoke run must not overwrite the documented ones)
+    fig_dir = FIG if not quick else Path(os.environ.get("TMPDIR", "/tmp"))
+    fig_dir.mkdir(parents=True, exist_ok=True)
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.3), constrained_layout=True)
     for ax, key in zip(axs, ("b", "c")):
         for L in degrees:
@@ -142,9 +144,9 @@ def run(quick: bool = False) -> str:
                      "points: dt_factor " + ", ".join(str(f) for f in factors), fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    fig.savefig(FIG / "pde_cost.png", dpi=110)
+    fig.savefig(fig_dir / "pde_cost.png", dpi=110)
     plt.close(fig)
-    figure_2bc(comparisons=comparisons).savefig(FIG / "pde_fig2bc.png", dpi=110)
+    figure_2bc(comparisons=comparisons).savefig(fig_dir / "pde_fig2bc.png", dpi=110)
 
     # markdown
     md = ["## Bloore's PDE solved directly (`beachsim.pde`)\n",

@@ -38,7 +38,8 @@ _FD = 1e-4          # finite-difference step of the Newton stencil, rad
 _MAX_STEP = 0.25    # largest Newton step, rad
 _N_NEWTON = 8
 
-# objective codes of :func:`objective`
+# objective codes of :func:`objective` (passed as np.int64(...) inside kernels: a bare constant
+# would be typed as a literal and compile one specialisation per code)
 OBJ_DIST = 0        # sign * |r(w) w - c|           (R_min with sign +1, R_max with -1)
 OBJ_SUPPORT = 1     # -(r(w) w . e)                 (support value of a radial body)
 OBJ_RADIAL = 2      # h(w) / (w . e)                (radial function of a support body)
@@ -234,9 +235,9 @@ def distance_extrema(alm, lmax, rmap, xyz, cx, cy, cz):
     ``alm`` are the coefficients of ``r`` and ``rmap`` its grid values.
     """
     p = np.array([cx, cy, cz, 1.0])
-    rmin = _global_min(OBJ_DIST, alm, lmax, rmap, xyz, p)
+    rmin = _global_min(np.int64(OBJ_DIST), alm, lmax, rmap, xyz, p)
     p[3] = -1.0
-    rmax = -_global_min(OBJ_DIST, alm, lmax, rmap, xyz, p)
+    rmax = -_global_min(np.int64(OBJ_DIST), alm, lmax, rmap, xyz, p)
     return rmin, rmax
 
 
@@ -244,7 +245,7 @@ def distance_extrema(alm, lmax, rmap, xyz, cx, cy, cz):
 def radial_support(alm, lmax, rmap, xyz, ex, ey, ez):
     """Support value ``h(e) = max_w r(w) w . e`` of the body with radial function ``r``."""
     p = np.array([ex, ey, ez, 0.0])
-    return -_global_min(OBJ_SUPPORT, alm, lmax, rmap, xyz, p)
+    return -_global_min(np.int64(OBJ_SUPPORT), alm, lmax, rmap, xyz, p)
 
 
 @_jit
@@ -273,7 +274,7 @@ def radial_from_support(h_alm, lmax, hmap, xyz):
                             best, bi, bj = v, k, q
             p[0], p[1], p[2] = ex, ey, ez
             w0 = np.array([xyz[0, bi, bj], xyz[1, bi, bj], xyz[2, bi, bj]])
-            g, _ = refine_min(OBJ_RADIAL, h_alm, lmax, w0, p)
+            g, _ = refine_min(np.int64(OBJ_RADIAL), h_alm, lmax, w0, p)
             out[i, j] = min(g, best)
     return out
 
