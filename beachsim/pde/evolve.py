@@ -70,7 +70,7 @@ def _support_map(support, grid):
 def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float = 0.0,
            law: str | None = None, n: float | None = None, degree: int = 32,
            representation: str = "auto", t_end: float | None = None, stop_fraction: float | None = 0.02,
-           record_every: int = 5, t_eval=None, dt_factor: float = 0.05,
+           record_every: int = 5, t_eval=None, dt_factor: float = 0.02,
            support=None, snapshots: bool = False, max_steps: int = 1_000_000,
            tail_warn: float = 1e-4, recentre_tol: float = 1e-3, on_failure: str = "raise") -> xr.Dataset:
     """Evolve a convex body under Bloore's PDE (optionally with friction) and read out its box.
@@ -111,7 +111,8 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
         them exactly and only they (and the last state) are recorded.
     dt_factor : float
         Time-step parameter in (0, 1]: ``dt = dt_factor * min(R_min / v)``.
-        The error is second order in it.
+        The error is second order in it; the default 0.02 gives ~1e-4 in y on
+        the paper's Figure 2 cases (``docs/performance_pde.md``).
     support : callable or numpy.ndarray, optional
         Initial convex body by its support function: ``support(n)`` with
         unit vectors ``n`` of shape ``(3, ntheta, nphi)`` (the grid of
