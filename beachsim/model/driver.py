@@ -101,7 +101,7 @@ class Driver:
         """Run to ``t_end`` or a stop request; returns ``"completed"`` or ``"interrupted"``."""
         old = numba.get_num_threads(), numba.get_parallel_chunksize()
         numba.set_num_threads(self.cfg["threads"])  # checked against the pool by Beach
-        # hand out the 16 random streams one at a time: cells of a graded beach differ a lot in size,
+        # hand out the random streams one at a time: cells of a graded beach differ a lot in size,
         # and each stream's work is fixed, so the schedule cannot change the result
         numba.set_parallel_chunksize(1)
         status = "interrupted"

@@ -26,8 +26,9 @@ import numpy as np
 from beachsim.model.state import VARIABLES, PebbleState, Variable
 
 #: number of independent random streams of the parallel kernels; fixed, so the
-#: output does not depend on the number of threads
-N_STREAMS = 16
+#: output does not depend on the number of threads (up to 8 threads are used;
+#: each stream costs compile time, since the tuple of generators is a kernel argument)
+N_STREAMS = 8
 
 
 @dataclass
