@@ -407,6 +407,57 @@ def cmd_paper_figures(args) -> int:
     return EXIT_ERROR if failed else EXIT_OK
 
 
+def cmd_pde(args) -> int:
+    """Bloore's PDE against the steady-state box equations on one pebble (issue 6)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from beachsim.pde.compare import compare_with_box
+
+    if (args.abrader is None) == (args.b is None and args.c is None):
+        raise InvalidInput("give either --abrader Z1 Z2 Z3 or both --b and --c")
+    if args.abrader is None and (args.b is None or args.c is None):
+        raise InvalidInput(f"--b and --c go together; got --b {args.b} --c {args.c}")
+    kw = dict(nu_s=args.nu_s, nu_r=args.nu_r, law=args.law, n=args.n, degree=args.degree,
+              dt_factor=args.dt_factor, stop_fraction=args.stop_fraction)
+    try:
+        if args.abrader is not None:
+            ds = compare_with_box(tuple(args.axes), z=tuple(args.abrader), **kw)
+        else:
+            ds = compare_with_box(tuple(args.axes), b=args.b, c=args.c, **kw)
+    except ValueError as e:
+        raise InvalidInput(str(e)) from e
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = "pde_vs_box_" + "_".join(f"{v:g}" for v in args.axes) + f"_b{ds.attrs['b']:g}_c{ds.attrs['c']:g}"
+    nc = out / f"{stem}.nc"
+    clean = ds.copy()
+    # netCDF attributes must be numbers or strings
+    clean.attrs = {k: (v if isinstance(v, (int, float, str)) else str(v)) for k, v in ds.attrs.items()}
+    _write_atomic(clean, nc)
+    fig = Figure(figsize=(5.5, 5), constrained_layout=True)
+    ax = fig.subplots()
+    for model, style in (("pde", dict(color="C0", lw=2.0)), ("box", dict(color="C3", lw=1.5, ls="--"))):
+        sel = ds.sel(model=model)
+        ok = np.isfinite(sel.y1.values)
+        ax.plot(sel.y1.values[ok], sel.y2.values[ok], label="Bloore PDE" if model == "pde" else "box equations",
+                **style)
+    ax.plot([0, 1], [0, 1], color="0.6", lw=0.8)
+    ax.plot([0, 1], [1, 1], color="0.6", lw=0.8)
+    ax.set(xlabel="y1 = u1/u3", ylabel="y2 = u2/u3",
+           title=f"PDE (L = {args.degree}) vs box, b = {ds.attrs['b']:g}, c = {ds.attrs['c']:g}")
+    ax.legend(loc="lower right")
+    png = out / f"{stem}.png"
+    fig.savefig(png, dpi=110)
+    print(f"wrote {nc}")
+    print(f"wrote {png}")
+    print(f"  largest distance of the PDE path from the box path in (y1, y2): {ds.attrs['path_distance']:.3g}")
+    print(f"  max |PDE - box| at equal times: y1 {ds.attrs['max_abs_d_y1']:.3g}, y2 {ds.attrs['max_abs_d_y2']:.3g}")
+    return EXIT_OK
+
+
 def cmd_schema(args) -> int:
     from beachsim.scenarios import schema_markdown, update_doc
 
@@ -466,6 +517,23 @@ def build_parser() -> argparse.ArgumentParser:
     pf.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (e.g. fig1 fig5a)")
     pf.add_argument("--quick", action="store_true", help="smaller multi-body runs (fewer seeds and steps)")
     pf.set_defaults(func=cmd_paper_figures)
+
+    pd = sub.add_parser("pde", help="Bloore's PDE vs the box equations on one ellipsoid")
+    pd.add_argument("--axes", nargs=3, type=float, required=True, metavar=("A1", "A2", "A3"),
+                    help="ellipsoid semi-axes, mm")
+    pd.add_argument("--abrader", nargs=3, type=float, metavar=("Z1", "Z2", "Z3"),
+                    help="abrader box: ratios z1 <= z2 <= 1 and size z3 (mm)")
+    pd.add_argument("--b", type=float, help="Bloore coefficient b (mm), with --c")
+    pd.add_argument("--c", type=float, help="Bloore coefficient c (mm^2), with --b")
+    pd.add_argument("--nu-s", type=float, default=0.0, help="sliding friction (mm per time unit)")
+    pd.add_argument("--nu-r", type=float, default=0.0, help="rolling friction (mm per time unit)")
+    pd.add_argument("--law", choices=["friction10", "friction_multi"], default=None)
+    pd.add_argument("--n", type=float, default=None, help="friction exponent of the PDE law")
+    pd.add_argument("--degree", type=int, default=32, help="spherical-harmonic degree L (16 to 64)")
+    pd.add_argument("--dt-factor", type=float, default=0.01, help="time-step parameter")
+    pd.add_argument("--stop-fraction", type=float, default=0.02, help="stop at this fraction of the size")
+    pd.add_argument("--out", default=str(Path("outputs") / "pde"), help="output directory")
+    pd.set_defaults(func=cmd_pde)
 
     s = sub.add_parser("schema", help="print the scene schema as Markdown")
     s.add_argument("--experiment", action="store_true", help="the experiment-scene schema instead")

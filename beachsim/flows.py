@@ -29,7 +29,7 @@ from beachsim.unified import box_coefficients
 
 METHODS = tuple(FIXED_SCHEMES) + ADAPTIVE_SCHEMES
 
-_VAR_ATTRS = {
+VAR_ATTRS = {
     "u1": ("mm", "smallest half-axis of the pebble box"),
     "u2": ("mm", "middle half-axis of the pebble box"),
     "u3": ("mm", "largest half-axis of the pebble box"),
@@ -113,7 +113,7 @@ def _dataset(flow, times, states, z0, status, t_sphere, n_relabel, params):
         data[f"{a}1"], data[f"{a}2"], data[f"{a}3"] = u[:, 0], u[:, 1], u[:, 2]
         data[f"{r}1"], data[f"{r}2"], data[f"{r}3"] = u[:, 0] / u[:, 2], u[:, 1] / u[:, 2], u[:, 2]
     ds = xr.Dataset(
-        {k: ("time", v, {"units": _VAR_ATTRS[k][0], "long_name": _VAR_ATTRS[k][1]}) for k, v in data.items()},
+        {k: ("time", v, {"units": VAR_ATTRS[k][0], "long_name": VAR_ATTRS[k][1]}) for k, v in data.items()},
         coords={"time": ("time", times, {"units": "1", "long_name":
                                          "time in units where the Eikonal speed is 1 mm per unit"})})
     if not np.all(np.isfinite(states)):

@@ -18,7 +18,7 @@ import xarray as xr
 
 from beachsim import __version__
 from beachsim._validate import check_choice, check_in_range, check_positive
-from beachsim.flows import _VAR_ATTRS as _BOX_VAR_ATTRS
+from beachsim.flows import VAR_ATTRS as _BOX_VAR_ATTRS
 from beachsim.friction import FRICTION_LAWS, law_code
 from beachsim.pde.radial import RadialRep
 from beachsim.pde.sphere_grid import SphereGrid
