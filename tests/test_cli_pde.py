@@ -12,7 +12,7 @@ def test_pde_command_writes_comparison_and_figure(tmp_path, capsys):
     assert len(nc) == 1 and len(list(tmp_path.glob("*.png"))) == 1
     with xr.open_dataset(nc[0]) as ds:
         assert list(ds.model.values) == ["pde", "box"]
-        assert ds.attrs["b"] == 0.1 and abs(ds.attrs["c"] - 0.01) < 1e-15
+        assert abs(ds.attrs["b"] - 0.1) < 1e-15 and abs(ds.attrs["c"] - 0.01) < 1e-15
         # Fig 2c: both are the same simple loop to within a few 1e-3 in the (y1, y2) plane
         assert ds.attrs["path_distance"] < 0.02
     assert "largest distance" in capsys.readouterr().out
