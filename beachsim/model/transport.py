@@ -53,16 +53,30 @@ LAWS = {"null_point": 0, "uniform_drift": 1}
 
 
 @numba.njit(cache=True)
+def null_point_velocity(x, ln_length, flatness, restoring_rate, ln_fine, inv_ln_range, domain_length, shape_drift):
+    """``k (x_eq - x) + s flatness`` with ``x_eq = L (ln length - ln fine) / ln(coarse / fine)``, m per time unit."""
+    x_eq = domain_length * (ln_length - ln_fine) * inv_ln_range
+    return restoring_rate * (x_eq - x) + shape_drift * flatness
+
+
+@numba.njit(cache=True)
+def uniform_drift_velocity(ln_length, flatness, drift_speed, ln_pivot, shape_drift):
+    """``a ln(length / pivot) + s flatness``, m per time unit."""
+    return drift_speed * (ln_length - ln_pivot) + shape_drift * flatness
+
+
+@numba.njit(cache=True)
 def drift_velocity(law, p, x, u1, u2, u3):
     """Drift ``v`` (m per time unit) of a pebble at ``x`` (m) with sorted half-axes (mm).
 
-    ``p`` holds the law's parameters as packed by :func:`law_parameters`.
+    ``law`` and ``p`` (the law's parameters in order) come from :func:`law_parameters`;
+    ``length = 2 u3``, ``flatness = (u2 - u1) / u3``.
     """
     flat = (u2 - u1) / u3
     lnl = math.log(2.0 * u3)
     if law == 0:
-        return p[0] * (p[3] * (lnl - p[1]) * p[2] - x) + p[4] * flat
-    return p[0] * (lnl - p[1]) + p[4] * flat
+        return null_point_velocity(x, lnl, flat, p[0], p[1], p[2], p[3], p[4])
+    return uniform_drift_velocity(lnl, flat, p[0], p[1], p[2])
 
 
 def law_parameters(t: dict, length: float) -> tuple[int, np.ndarray]:
@@ -71,7 +85,7 @@ def law_parameters(t: dict, length: float) -> tuple[int, np.ndarray]:
         p = [t["restoring_rate"], math.log(t["fine_length"]),
              1.0 / math.log(t["coarse_length"] / t["fine_length"]), length, t["shape_drift"]]
     else:
-        p = [t["drift_speed"], math.log(t["pivot_length"]), 0.0, 0.0, t["shape_drift"]]
+        p = [t["drift_speed"], math.log(t["pivot_length"]), t["shape_drift"]]
     return LAWS[t["law"]], np.array(p, dtype=float)
 
 
