@@ -249,3 +249,12 @@ def test_splitting_order(splitting, order):
     err = np.array([np.abs(_drift_abrasion_x(splitting, 0.4 / n) - ref).max() for n in (8, 16, 32)])
     observed = np.log2(err[:-1] / err[1:])
     assert np.all(np.abs(observed - order) < 0.1), observed
+
+
+def test_non_finite_state_is_not_written_silently():
+    from beachsim.model.diagnostics import Diagnostics, Grid
+    b = Beach(_scene(("transport",)))
+    ctx, procs, state = b._build()
+    state.F[3, 0] = np.nan  # a corrupted u3
+    with pytest.raises(FloatingPointError, match="non-finite"):
+        Diagnostics(b.config, Grid(b.config)).record(state)

@@ -191,6 +191,9 @@ class Diagnostics:
             per = np.where(count > 0, 1.0 / count, np.nan)
         tot = state.totals
         total_volume = float(vol.sum())
+        if not (math.isfinite(total_volume) and math.isfinite(float(s_len.sum()))):
+            raise FloatingPointError("the pebble state holds a non-finite half-axis; the run is stopped rather "
+                                     "than writing NaN statistics (check time.dt and abrasion.max_rel_change)")
         sand = float(state.sand_volume.sum())
         rec = {
             "count": count.astype(np.int32), "volume": vol, "sand_volume": state.sand_volume.copy(),
