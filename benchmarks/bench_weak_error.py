@@ -44,6 +44,7 @@ class MarkovCase:
     """A population, its process parameters and the population times at which it is compared."""
 
     name: str
+    short: str
     y0: np.ndarray
     kw: dict
     horizons: tuple
@@ -53,10 +54,11 @@ class MarkovCase:
 def markov_cases() -> list[MarkovCase]:
     ns, nr = flows.critical_friction(0.5, 0.8)
     return [
-        MarkovCase("collisional, spread population (N = 64)",
+        MarkovCase("collisional, spread population (N = 64)", "collisional",
                    initial_population(64, center=(0.3, 0.6), shape_spread=0.05, log_size_spread=0.1, seed=0),
                    dict(law="none"), (0.15, 0.7), dict(law="none")),
-        MarkovCase("friction10 critical for (0.5, 0.8), Fig. 8 start (N = 64)", initial_population(64, seed=0),
+        MarkovCase("friction10 critical for (0.5, 0.8), Fig. 8 start (N = 64)", "friction, Fig. 8 start",
+                   initial_population(64, seed=0),
                    dict(nu_s=ns, nu_r=nr), (0.3, 0.7), dict(nu_s=ns, nu_r=nr)),
     ]
 
@@ -145,10 +147,13 @@ def markov_weak_error(case: MarkovCase, t_target: float, dt: float, seeds, **kw)
     return out
 
 
-def observed_order(dts, errs, ses, min_snr: float = 3.0) -> float:
-    """Least-squares slope of ``log|err|`` against ``log dt`` over the points resolved above the noise."""
+def observed_order(dts, errs, ses, min_snr: float = 3.0, dt_max: float = 1e-3) -> float:
+    """Least-squares slope of ``log|err|`` against ``log dt`` over the points resolved above the noise.
+
+    Only steps ``<= dt_max`` count (coarser ones are outside the asymptotic range: pebbles vanish early).
+    """
     dts, errs, ses = (np.asarray(a, dtype=float) for a in (dts, errs, ses))
-    ok = np.isfinite(errs) & (np.abs(errs) > min_snr * ses)
+    ok = np.isfinite(errs) & (np.abs(errs) > min_snr * ses) & (dts <= dt_max)
     if ok.sum() < 2:
         return float("nan")
     return float(np.polyfit(np.log(dts[ok]), np.log(np.abs(errs[ok])), 1)[0])
@@ -167,18 +172,20 @@ def _markov_part(quick: bool, plt) -> tuple[list[str], dict]:
     seeds = range(16) if quick else range(64)
     cases = markov_cases()
     # warm-up: compile the process and the mean-field kernels outside the timings
-    process_at(cases[0].y0, 0.01, dt=1e-3, seed=0, **cases[0].kw)
-    process_at(cases[0].y0, 0.01, dt=1e-3, seed=0, scheme="rk4", **cases[0].kw)
+    for scheme in ("euler", "rk4"):
+        process_at(cases[0].y0, 0.01, dt=1e-3, seed=0, scheme=scheme, **cases[0].kw)
     accuracy.mean_field_limit(cases[0].y0, [0.01], **cases[0].mf)
     results = {}
     lines = []
     panels = [(c, T) for c in cases for T in c.horizons]
-    fig, axes = plt.subplots(2, len(panels), figsize=(4.2 * len(panels), 7.5))
+    fig, axes = plt.subplots(3, len(panels), figsize=(4.2 * len(panels), 10.5))
+    colors = {"euler": "C0", "rk4": "C3"}
     for col, (case, T) in enumerate(panels):
         lim = accuracy.mean_field_limit(case.y0, [T], **case.mf)
         n_lim = int(lim["alive"][0].sum())
+        len_lim = accuracy.population_statistics(lim["u"][0])["mean_length"]
         head = (f"**{case.name}, population time T = {T}** (limit: {n_lim} of {len(case.y0)} pebbles still in "
-                f"the process at T; {len(seeds)} seeds)")
+                f"the process at T, mean length {len_lim:.2f} mm; {len(seeds)} seeds)")
         lines += [head, "", "| scheme | relative dt | weak err mean y1 | mean y2 | mean length (mm) | pebbles | "
                   "W1 y1 | W1 y2 | W1 length (mm) | pair updates / run | wall ms / run |",
                   "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -196,45 +203,53 @@ def _markov_part(quick: bool, plt) -> tuple[list[str], dict]:
             s = np.array([r["mean_y1"][1] for r in rows])
             order = observed_order(dts, e, s)
             results[(case.name, T, scheme, "order")] = order
-            ax = axes[0, col]
-            ax.errorbar(dts, np.abs(e), yerr=2 * s, fmt=mk, capsize=2, label=f"{scheme} (order {order:.2f})")
-            ax.loglog(dts, [r["W1_y1"] for r in rows], mk[0] + ":", alpha=0.6, label=f"{scheme}: W1 of y1")
-            axes[1, col].errorbar([r["wall_ms"] for r in rows], np.abs(e), yerr=2 * s, fmt=mk, capsize=2,
-                                  label=scheme)
-        lines += ["", "Observed order of the weak error of mean y1 (fit over the steps where it is resolved "
-                      "above 3 standard errors): " + ", ".join(
+            c = colors[scheme]
+            axes[0, col].errorbar(dts, np.abs(e), yerr=2 * s, fmt=mk, color=c, capsize=2,
+                                  label=f"{scheme}: mean y1 (order {order:.2f})")
+            axes[0, col].plot(dts, [r["W1_y1"] for r in rows], mk[0] + ":", color=c, alpha=0.5, mfc="none",
+                              label=f"{scheme}: W1 of y1")
+            el = np.array([r["mean_length"][0] for r in rows]) / len_lim
+            sl = np.array([r["mean_length"][1] for r in rows]) / len_lim
+            ec = np.array([r["count"][0] for r in rows]) / len(case.y0)
+            axes[1, col].errorbar(dts, np.abs(el), yerr=2 * sl, fmt=mk, color=c, capsize=2,
+                                  label=f"{scheme}: mean length / limit")
+            axes[1, col].plot(dts, np.abs(ec), mk[0] + ":", color=c, mfc="none", label=f"{scheme}: pebbles / N")
+            axes[2, col].errorbar([r["updates"] for r in rows], np.abs(e), yerr=2 * s, fmt=mk, color=c,
+                                  capsize=2, label=scheme)
+        lines += ["", "Observed order of the weak error of mean y1 (fit over the steps <= 1e-3 where it is "
+                      "resolved above 3 standard errors; nan: fewer than two such steps): " + ", ".join(
                           f"{sch} {results[(case.name, T, sch, 'order')]:.2f}" for sch in ("euler", "rk4")), ""]
-        ax = axes[0, col]
-        ref_line = np.array(dts) * abs(results[(case.name, T, "euler", dts[2])]["mean_y1"][0]) / dts[2]
-        ax.loglog(dts, ref_line, "k:", lw=0.8, label="slope 1")
-        ax.set_title(f"{case.name.split(',')[0]}\nT = {T}", fontsize=9)
-        ax.set_xlabel("relative dt (time/mm)")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6)
-        axes[1, col].set_xscale("log")
-        axes[1, col].set_yscale("log")
-        axes[1, col].set_xlabel("wall time per run (ms)")
-        axes[1, col].grid(True, which="both", alpha=0.3)
-    axes[0, 0].set_ylabel("|weak error of mean y1| (± 2 SE)")
-    axes[1, 0].set_ylabel("|weak error of mean y1|")
-    fig.suptitle("Multi-body process: weak error against the mean-field (dt -> 0) limit")
+        ref = abs(results[(case.name, T, "euler", dts[2])]["mean_y1"][0]) / dts[2]
+        axes[0, col].plot(dts, ref * np.array(dts), "k:", lw=0.8, label="slope 1")
+        axes[0, col].set_title(f"{case.short}, T = {T}\n({n_lim} of {len(case.y0)} left in the limit)", fontsize=9)
+        for row, (xl, yl) in enumerate((("relative dt (time/mm)", "|weak error| (± 2 SE)"),
+                                        ("relative dt (time/mm)", "|relative weak error|"),
+                                        ("pair updates per run", "|weak error of mean y1|"))):
+            ax = axes[row, col]
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel(xl)
+            if col == 0:
+                ax.set_ylabel(yl)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=6)
+    fig.suptitle("Multi-body process: weak error against the mean-field (dt -> 0) limit, and against cost")
     fig.tight_layout()
     path = FIG_DIR / "weak_error_markov.png"
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=85)
     plt.close(fig)
 
     # sub-step limit: only updates that would change a half-axis by more than max_rel_change are split
-    mr_lines = ["**Sub-step limit `max_rel_change` at coarse steps** (Euler; first case at its first horizon, "
-                "second case at its first horizon)", "",
-                "| case | relative dt | max_rel_change | weak err mean y1 | mean length (mm) | pebbles | "
-                "wall ms / run |", "|---|---|---|---|---|---|---|"]
+    mr_lines = ["**Sub-step limit `max_rel_change`** (Euler; split updates happen at coarse steps and, at any "
+                "step, for pebbles near extinction)", "",
+                "| case | T | relative dt | max_rel_change | weak err mean y1 | mean length (mm) | pebbles | "
+                "wall ms / run |", "|---|---|---|---|---|---|---|---|"]
     for case in cases:
-        T = case.horizons[0]
-        for dt in (1e-2, 3e-3):
+        for T, dt in ((case.horizons[0], 1e-2), (case.horizons[0], 3e-3), (case.horizons[1], 1e-4)):
             for mr in (0.3, 0.1, 0.03):
                 r = markov_weak_error(case, T, dt, seeds, max_rel_change=mr)
                 results[(case.name, T, "euler-mr", dt, mr)] = r
-                mr_lines.append(f"| {case.name.split(',')[0]} | {dt:g} | {mr} | {_fmt(*r['mean_y1'])} | "
+                mr_lines.append(f"| {case.short} | {T} | {dt:g} | {mr} | {_fmt(*r['mean_y1'])} | "
                                 f"{_fmt(*r['mean_length'])} | {_fmt(*r['count'])} | {r['wall_ms']:.1f} |")
     out = ["### Multi-body process", "",
            "Weak error = mean over seeds of (statistic of the process at T) - (statistic of the mean-field limit "
@@ -244,6 +259,211 @@ def _markov_part(quick: bool, plt) -> tuple[list[str], dict]:
            "wall time includes the dataset of each `simulate` call, which dominates small runs).", "",
            f"![weak error, multi-body](figures/{path.name})", ""] + lines + mr_lines + [""]
     return out, results
+
+
+# --------------------------------------------------------------------------- beach model
+BEACH_SCENES = ("combined", "pure_abrasion", "pure_transport", "shape_grading", "supply_and_export")
+BEACH_STATS = ("mean_y1", "mean_y2", "mean_length", "count", "mean_x", "grading")
+
+
+def beach_scene(name: str, *, scale: float, seed: int, settings: dict, t_end: float | None = None) -> dict:
+    """A shipped beach scene with ``scale`` times its pebbles (initial count and supply rate), given
+    numerical ``settings`` (dotted keys) and seed, and the cheapest output (totals only)."""
+    from beachsim import scenarios
+
+    raw = scenarios.read_toml(scenarios.resolve_scene(name))
+    raw["seed"] = int(seed)
+    raw.setdefault("initial", {})["count"] = max(2, int(round(raw["initial"].get("count", 10000) * scale)))
+    if "supply" in raw.get("processes", []):
+        raw.setdefault("supply", {})["rate"] = raw["supply"].get("rate", 100.0) * scale
+    raw.setdefault("output", {}).update(diagnostics=["count"], snapshot_times=[])
+    tm = raw.setdefault("time", {})
+    if t_end is not None:
+        tm["t_end"] = t_end
+    tm["output_every"] = 10**6  # t = 0 and t_end only
+    for dotted, v in settings.items():
+        sec, key = dotted.split(".")
+        raw.setdefault(sec, {})[key] = v
+    return raw
+
+
+def beach_sample(raw: dict) -> tuple[dict, float]:
+    """Run a scene; return the final active pebbles ``(y1, y2, length, x)`` and the wall time (s)."""
+    from beachsim.model import Beach
+
+    b = Beach(raw)
+    t0 = time.perf_counter()
+    b.run()
+    wall = time.perf_counter() - t0
+    p = b.pebbles()
+    u1, u2, u3 = p["u1"], p["u2"], p["u3"]
+    return {"y1": u1 / u3, "y2": u2 / u3, "length": 2.0 * u3, "x": p["x"]}, wall
+
+
+def beach_statistics(smp: dict) -> dict:
+    """Means of y1, y2, length (mm), x (m), the count, and the grading ``corr(x, ln length)``."""
+    n = smp["x"].size
+    if n == 0:
+        return {k: np.nan for k in BEACH_STATS} | {"count": 0}
+    g = float(np.corrcoef(smp["x"], np.log(smp["length"]))[0, 1]) if n > 2 and np.ptp(smp["x"]) > 0 else np.nan
+    return {"mean_y1": float(smp["y1"].mean()), "mean_y2": float(smp["y2"].mean()),
+            "mean_length": float(smp["length"].mean()), "count": n, "mean_x": float(smp["x"].mean()),
+            "grading": g}
+
+
+def beach_weak_errors(samples, refs) -> dict:
+    """Per-seed paired differences of :data:`BEACH_STATS` (mean, SE) and pooled W1 of y1, y2, length, x.
+
+    Run ``k`` and reference ``k`` share the seed, hence the initial population: the sampling
+    noise of the initial state cancels in the difference.
+    """
+    d = np.array([[beach_statistics(a)[s] - beach_statistics(b)[s] for s in BEACH_STATS]
+                  for a, b in zip(samples, refs)], dtype=float)
+    out = {}
+    for i, s in enumerate(BEACH_STATS):
+        col = d[:, i]
+        ok = np.isfinite(col)
+        out[s] = (float(np.mean(col[ok])) if ok.any() else np.nan,
+                  float(np.std(col[ok], ddof=1) / np.sqrt(ok.sum())) if ok.sum() > 1 else np.nan)
+    for v in ("y1", "y2", "length", "x"):
+        a = np.concatenate([smp[v] for smp in samples])
+        b = np.concatenate([smp[v] for smp in refs])
+        out[f"W1_{v}"] = float(wasserstein_distance(a, b)) if a.size and b.size else np.nan
+    return out
+
+
+def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
+    scenes = ("combined", "pure_transport", "supply_and_export") if quick else BEACH_SCENES
+    dts = [0.04, 0.02, 0.01] if quick else [0.04, 0.02, 0.01, 0.005]
+    dt_ref = 0.0025 if quick else 0.00125
+    seeds = range(3) if quick else range(6)
+    scale = 0.05 if quick else 0.1
+    results = {}
+    lines = ["### Beach model", "",
+             f"Each shipped scene with {scale:g} of its pebbles (initial count and supply rate; the in-cell "
+             "pairing makes the law of a pebble independent of the count) and its own end time; weak error = "
+             "mean over seeds of (statistic at t_end) - (same seed at the reference step), ± 2 standard errors "
+             f"(same seed = same initial population). Reference: Strang, Euler pair steps, dt = {dt_ref:g}; "
+             f"its own error is about the difference to dt = {2 * dt_ref:g} (row marked ref/2). Statistics over "
+             "the active pebbles: mean y1, mean y2, mean length (mm), count, mean position x (m), grading = "
+             "corr(x, ln length); W1 on the pooled y1, length (mm) and x (m). `max_rel_change` is the scene's. "
+             "Cost: wall seconds per run (compiled, warm), and steps.", "",
+             "![weak error, beach](figures/weak_error_beach.png)", ""]
+    # warm-up (compilation) outside the timings
+    beach_sample(beach_scene("combined", scale=0.01, seed=0, settings={"time.dt": 0.05}, t_end=0.1))
+    fig, axes = plt.subplots(2, len(scenes), figsize=(4.0 * len(scenes), 7.2), squeeze=False)
+    for col, name in enumerate(scenes):
+        refs, wall_ref = [], 0.0
+        for sd in seeds:
+            smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings={
+                "time.dt": dt_ref, "time.splitting": "strang", "abrasion.scheme": "euler"}))
+            refs.append(smp)
+            wall_ref += w
+        n_ref = np.mean([r["x"].size for r in refs])
+        lines += [f"**{name}** (reference: {n_ref:.0f} pebbles at t_end, {wall_ref / len(seeds):.2f} s per run)", "",
+                  "| splitting | scheme | dt | mean y1 | mean y2 | mean length (mm) | count | mean x (m) | grading | "
+                  "W1 y1 | W1 length (mm) | W1 x (m) | wall s / run |", "|---" * 13 + "|"]
+        variants = [(sp, "euler", dt) for sp in ("lie", "strang") for dt in dts + [2 * dt_ref]]
+        variants += [("strang", "rk4", dts[-1]), ("strang", "rk4", dts[1])]
+        for sp, sch, dt in variants:
+            smps, wall = [], 0.0
+            for sd in seeds:
+                smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings={
+                    "time.dt": dt, "time.splitting": sp, "abrasion.scheme": sch}))
+                smps.append(smp)
+                wall += w
+            r = beach_weak_errors(smps, refs)
+            r["wall_s"] = wall / len(seeds)
+            results[(name, sp, sch, dt)] = r
+            tag = " (ref/2)" if dt == 2 * dt_ref else ""
+            lines.append(f"| {sp} | {sch} | {dt:g}{tag} | {_fmt(*r['mean_y1'])} | {_fmt(*r['mean_y2'])} | "
+                         f"{_fmt(*r['mean_length'])} | {_fmt(*r['count'])} | {_fmt(*r['mean_x'])} | "
+                         f"{_fmt(*r['grading'])} | {_fmt(r['W1_y1'])} | {_fmt(r['W1_length'])} | {_fmt(r['W1_x'])} | "
+                         f"{r['wall_s']:.2f} |")
+        lines.append("")
+        for sp, mk, c in (("lie", "o-", "C0"), ("strang", "s--", "C3")):
+            ds_ = dts + [2 * dt_ref]
+            rr = [results[(name, sp, "euler", dt)] for dt in ds_]
+            key = "mean_x" if name == "pure_transport" else "mean_y1"
+            e = np.array([r[key][0] for r in rr])
+            s_ = np.array([r[key][1] for r in rr])
+            axes[0, col].errorbar(ds_, np.abs(e), yerr=2 * s_, fmt=mk, color=c, capsize=2, label=f"{sp}: {key}")
+            axes[0, col].plot(ds_, [r["W1_x"] for r in rr], mk[0] + ":", color=c, mfc="none", alpha=0.6,
+                              label=f"{sp}: W1 of x (m)")
+            axes[1, col].errorbar([r["wall_s"] for r in rr], np.abs(e), yerr=2 * s_, fmt=mk, color=c, capsize=2,
+                                  label=sp)
+        axes[0, col].set_title(name, fontsize=9)
+        for row, xl in enumerate(("dt (model time)", "wall s per run")):
+            ax = axes[row, col]
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel(xl)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=6)
+    axes[0, 0].set_ylabel("|weak error| against the reference step (± 2 SE)")
+    axes[1, 0].set_ylabel("|weak error|")
+    fig.suptitle("Beach model: weak error against the step and the splitting, and against cost")
+    fig.tight_layout()
+    fig.savefig(FIG_DIR / "weak_error_beach.png", dpi=85)
+    plt.close(fig)
+    return lines, results
+
+
+# --------------------------------------------------------------------------- largest safe sub-step
+def _stiff_pairs():
+    """Pairs (half-axes, mm) at the extremes, with the friction (law, nu_s, nu_r) they are tried under."""
+    ns, nr = flows.critical_friction(0.5, 0.8)
+    boxes = {
+        "generic": ((3.0, 6.0, 10.0), (4.0, 6.3, 9.0)),
+        "flat (y1 = 1e-3)": ((0.01, 5.0, 10.0), (4.0, 7.0, 10.0)),
+        "needle": ((0.01, 0.01, 10.0), (4.0, 7.0, 10.0)),
+        "grain among boulders (1e-3)": ((0.4, 0.7, 1.0), (500.0, 800.0, 1000.0)),
+        "boulder among grains (1e3)": ((400.0, 700.0, 1000.0), (0.5, 0.8, 1.0)),
+        "within 1e-9 of the sphere": ((10 - 1e-8, 10 - 5e-9, 10.0), (10.0, 10.0, 10.0)),
+        "near extinction": ((1.5e-3, 2e-3, 2.5e-3), (4.0, 7.0, 10.0)),
+    }
+    frictions = {"collisional": (0, 0.0, 0.0), "friction10 critical": (1, ns, nr),
+                 "friction10 100": (1, 100.0, 100.0), "friction_multi 100": (2, 100.0, 100.0)}
+    return boxes, frictions
+
+
+def substep_safety(max_rels=(0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.999)) -> tuple[str, dict]:
+    """For each scheme and ``max_rel_change``: how many stiff pairs a huge split step drives negative.
+
+    One call of the core's ``pair_step_substepped`` with ``dt = 1000`` (everything is abraded to sand
+    or far into its life, all in sub-steps) per pair and friction; a result with a half-axis <= 0 or
+    not finite is an overshoot the sub-stepping should have prevented.
+    """
+    from beachsim.unified import pair_step_substepped
+
+    boxes, frictions = _stiff_pairs()
+    res = {}
+    worst = {}
+    for scheme, code in (("euler", 0), ("rk4", 1)):
+        for mr in max_rels:
+            bad = []
+            for bname, (u, v) in boxes.items():
+                for fname, (law, ns, nr) in frictions.items():
+                    r = pair_step_substepped(*u, *v, 1e3, ns, nr, law, code, mr, 10**7, 1e-6)
+                    w = np.array(r[:6])
+                    if not np.isfinite(w).all() or w.min() <= 0:
+                        bad.append(f"{bname} / {fname}")
+            res[(scheme, mr)] = bad
+            worst[(scheme, mr)] = len(bad)
+    n = len(boxes) * len(frictions)
+    lines = ["**Largest safe sub-step limit.** One split step of `dt = 1000` (to sand, all in sub-steps) of "
+             f"{n} stiff pairs (flat, needle, size ratios 1e-3 and 1e3, near sphere, near extinction; "
+             "collisional, critical friction, friction 100 for both laws) through the core's "
+             "`pair_step_substepped`; number of pairs left with a half-axis <= 0 (an overshoot "
+             "recorded as 'vanished'):", "",
+             "| scheme | " + " | ".join(f"max_rel = {m}" for m in max_rels) + " |",
+             "|---|" + "---|" * len(max_rels)]
+    for scheme in ("euler", "rk4"):
+        lines.append(f"| {scheme} | " + " | ".join(str(worst[(scheme, m)]) for m in max_rels) + " |")
+    first = next((m for m in max_rels if worst[("rk4", m)]), None)
+    if first is not None:
+        lines += ["", f"RK4 first overshoots at max_rel = {first}: " + "; ".join(res[("rk4", first)]) + "."]
+    return "\n".join(lines) + "\n", worst
 
 
 # --------------------------------------------------------------------------- driver
@@ -256,8 +476,12 @@ def run(quick: bool = False) -> str:
     FIG_DIR.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     parts = ["## Weak error of distribution statistics (benchmarks/bench_weak_error.py)", ""]
+    safety, _ = substep_safety()
+    parts += [safety]
     m_lines, _ = _markov_part(quick, plt)
     parts += m_lines
+    b_lines, _ = _beach_part(quick, plt)
+    parts += b_lines
     parts.append(f"_weak-error benchmark: {time.perf_counter() - t0:.0f} s ({'quick' if quick else 'full'})._")
     return "\n".join(parts) + "\n"
 
