@@ -409,6 +409,97 @@ def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
     return lines, results
 
 
+# --------------------------------------------------------------------------- levels on the shipped scenes
+def _flow_scene_errors(name: str, overrides) -> tuple[float, float, float]:
+    """Max over a flow scene's trajectories of |end (y1, y2)| and relative |end time| errors against DOP853
+    at rtol 1e-13, and the wall time (s) of the run with ``overrides``."""
+    from beachsim import scenarios
+
+    def ends(ovs):
+        t0 = time.perf_counter()
+        ds = scenarios.run_experiment(scenarios.load_scene(name, overrides=ovs))
+        wall = time.perf_counter() - t0
+        runs = scenarios.unpack_runs(ds)
+        return {k: (float(r["y1"][-1]), float(r["y2"][-1]), float(r["time"][-1])) for k, r in runs.items()}, wall
+
+    ref, _ = ends(['experiment.rtol=1e-13'])
+    got, wall = ends(overrides)
+    e_y = max(max(abs(got[k][0] - ref[k][0]), abs(got[k][1] - ref[k][1])) for k in ref)
+    e_t = max(abs(got[k][2] - ref[k][2]) / max(ref[k][2], 1e-300) for k in ref)
+    return e_y, e_t, wall
+
+
+def _levels_part(quick: bool) -> tuple[list[str], dict]:
+    from beachsim import scenarios
+
+    res = {}
+    lines = ["### Each accuracy level on the shipped scenes", "",
+             "Every level's settings (`beachsim.accuracy.LEVELS`) replace the scene's own numerical keys. "
+             "Flow scenes: max over the scene's trajectories of the error of the end state (y1, y2) and of the "
+             "relative error of the end time against DOP853 at rtol 1e-13. Sigma sweep: the convergence measure "
+             "at tau = 0.3 (mean over the scene's 4 seeds) for three of its sigmas. Beach scenes: weak error "
+             "(paired seeds) of the level against Strang + RK4 at half the reference level's step, on a "
+             "fraction of the scene's pebbles; wall time per run at that fraction, and extrapolated to the "
+             "full scene (cost is linear in the pebble count).", ""]
+    flow_scenes = [n for n in scenarios.shipped_scenes() if n in ("paper_friction_attractor", "paper_friction_saddle",
+                                                                  "paper_steady_state_loops")]
+    lines += ["| flow scene | level | method, rtol | end-state error | end-time error | wall s |", "|---|---|---|---|---|---|"]
+    for name in flow_scenes:
+        for lv in accuracy.LEVEL_NAMES:
+            st_ = accuracy.resolve(lv, "flow_scene")
+            ovs = [f'experiment.method="{st_["experiment.method"]}"', f'experiment.rtol={st_["experiment.rtol"]}']
+            e_y, e_t, wall = _flow_scene_errors(name, ovs)
+            res[(name, lv)] = (e_y, e_t, wall)
+            lines.append(f"| {name} | {lv} | {st_['experiment.method']}, {st_['experiment.rtol']:g} | {e_y:.1e} | "
+                         f"{e_t:.1e} | {wall:.3f} |")
+    lines.append("")
+    # the sigma sweep (multi-body process)
+    sigmas = "[inf, 2.0, 0.3]"
+    n_seeds = 2 if quick else 4
+    lines += [f"| scene | level | relative dt | metric sigma = inf | sigma = 2 | sigma = 0.3 | wall s ({n_seeds} seeds x 3 "
+              "sigmas) |", "|---|---|---|---|---|---|---|"]
+    for lv in accuracy.LEVEL_NAMES:
+        dt = accuracy.resolve(lv, "sigma_sweep")["sweep.dt"]
+        sc = scenarios.load_scene("paper_sigma_sweep", overrides=[f"sweep.dt={dt}", f"sweep.sigmas={sigmas}",
+                                                                  f"sweep.n_seeds={n_seeds}"])
+        t0 = time.perf_counter()
+        ds = scenarios.run_experiment(sc)
+        wall = time.perf_counter() - t0
+        m = ds["metric"].mean("seed").values
+        res[("paper_sigma_sweep", lv)] = (m, wall)
+        lines.append(f"| paper_sigma_sweep | {lv} | {dt:g} | " + " | ".join(f"{v:.3f}" for v in m) + f" | {wall:.1f} |")
+    lines.append("")
+    # beach scenes
+    scale = 0.05 if quick else 0.2
+    seeds = range(2) if quick else range(3)
+    ref_lv = accuracy.LEVELS["reference"]
+    ref_settings = {"time.dt": ref_lv.beach_dt / 2, "time.splitting": "strang", "abrasion.scheme": "rk4",
+                    "abrasion.max_rel_change": ref_lv.beach_max_rel}
+    scenes = ("combined", "supply_and_export") if quick else BEACH_SCENES
+    lines += [f"Beach scenes at {scale:g} of their pebbles, {len(seeds)} seeds; reference: Strang, RK4, "
+              f"dt = {ref_settings['time.dt']:g}.", "",
+              "| scene | level | dt, splitting, scheme, max_rel | mean y1 | mean length (mm) | count | grading | "
+              "W1 x (m) | wall s / run | full scene, s (extrapolated) |", "|---" * 10 + "|"]
+    for name in scenes:
+        refs = [beach_sample(beach_scene(name, scale=scale, seed=sd, settings=ref_settings))[0] for sd in seeds]
+        for lv in accuracy.LEVEL_NAMES:
+            st_ = {k: v for k, v in accuracy.resolve(lv, "beach").items() if "." in k}
+            smps, wall = [], 0.0
+            for sd in seeds:
+                smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings=st_))
+                smps.append(smp)
+                wall += w
+            r = beach_weak_errors(smps, refs)
+            r["wall_s"] = wall / len(seeds)
+            res[(name, lv)] = r
+            lines.append(f"| {name} | {lv} | {st_['time.dt']:g}, {st_['time.splitting']}, {st_['abrasion.scheme']}, "
+                         f"{st_['abrasion.max_rel_change']:g} | {_fmt(*r['mean_y1'])} | {_fmt(*r['mean_length'])} | "
+                         f"{_fmt(*r['count'])} | {_fmt(*r['grading'])} | {_fmt(r['W1_x'])} | {r['wall_s']:.2f} | "
+                         f"{r['wall_s'] / scale:.1f} |")
+    lines.append("")
+    return lines, res
+
+
 # --------------------------------------------------------------------------- largest safe sub-step
 def _stiff_pairs():
     """Pairs (half-axes, mm) at the extremes, with the friction (law, nu_s, nu_r) they are tried under."""
@@ -482,6 +573,8 @@ def run(quick: bool = False) -> str:
     parts += m_lines
     b_lines, _ = _beach_part(quick, plt)
     parts += b_lines
+    l_lines, _ = _levels_part(quick)
+    parts += l_lines
     parts.append(f"_weak-error benchmark: {time.perf_counter() - t0:.0f} s ({'quick' if quick else 'full'})._")
     return "\n".join(parts) + "\n"
 
