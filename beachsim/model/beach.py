@@ -16,7 +16,7 @@ from beachsim.model.process import Context, Process, check_inputs, make_rngs
 from beachsim.model.schema import ConfigError, validate_config
 from beachsim.model.state import PebbleState
 from beachsim.model.supply import Supply, add_population
-from beachsim.model.transport import Export, Transport, segregation_number
+from beachsim.model.transport import Export, Transport
 
 #: the built-in processes by name
 PROCESSES: dict[str, type[Process]] = {c.name: c for c in (Transport, Abrasion, Friction, Supply, Export)}
@@ -114,8 +114,6 @@ class Beach:
             "processes": " ".join(cfg["processes"]),
             "initial_count": state.n,
             "initial_volume": state.totals["initial_volume"],
-            "segregation_number": segregation_number(cfg["transport"], cfg["domain"]["length"])
-            if "transport" in procs else 0.0,
         }
         for p in procs.values():
             attrs.update(p.attrs())
