@@ -86,11 +86,11 @@ def unified_rates_any(u1, u2, u3, b, c, nu_s, nu_r, law):
     if a0 > a1:
         a0, a1, i0, i1 = a1, a0, i1, i0
     f0, f1, f2 = friction_rates_u(law, a0, a1, a2, nu_s, nu_r)
-    out = [d1, d2, d3]
-    out[i0] += f0
-    out[i1] += f1
-    out[i2] += f2
-    return out[0], out[1], out[2]
+    # map the sorted friction rates back to their slots without allocating (hot path)
+    g1 = f0 if i0 == 0 else (f1 if i1 == 0 else f2)
+    g2 = f0 if i0 == 1 else (f1 if i1 == 1 else f2)
+    g3 = f0 if i0 == 2 else (f1 if i1 == 2 else f2)
+    return d1 + g1, d2 + g2, d3 + g3
 
 
 @_jit
