@@ -225,14 +225,14 @@ def record_state(step, u, status, tau, age, ctr, fst, rec_u, rec_tau, rec_age, r
 
 
 @_jit
-def _shape_time_increment(h, a, b):
+def shape_time_increment(h, a, b):
     """``integral dt / u3`` over an update of length ``h`` in which ``u3`` goes linearly from ``a`` to ``b``.
 
     Exact for the Euler step (the path is a straight line in time).
     """
     if abs(a - b) <= 1e-12 * a:
         return h / a
-    return h * (math.log(a) - math.log(b)) / (a - b)
+    return h * math.log(a / b) / (a - b)
 
 
 @_jit
@@ -364,7 +364,7 @@ def run_block(u, lg, hard, status, tau, age, nupd, left_step, left_time, order, 
                 a0 = u[p, 2]
                 b0 = nw[m, 2]
                 t_old = tau[p]
-                tau[p] += _shape_time_increment(h, a0, b0) if b0 > 0.0 else h / a0
+                tau[p] += shape_time_increment(h, a0, b0) if b0 > 0.0 else h / a0
                 age[p] += h
                 nupd[p] += 1
                 u[p, 0], u[p, 1], u[p, 2] = nw[m, 0], nw[m, 1], nw[m, 2]

@@ -26,7 +26,7 @@ Each abrasion step
 
 Shape time ``tau`` (integral of dt / u3 over the pebble's abrasion, box
 time; the multi-body process's definition and increment,
-``beachsim.markov_kernel._shape_time_increment``) is accumulated per pebble
+``beachsim.markov_kernel.shape_time_increment``) is accumulated per pebble
 when the scene asks for snapshots, the only output that holds it.
 """
 from __future__ import annotations
@@ -37,7 +37,7 @@ from numba import prange
 
 from beachsim.analysis import critical_friction
 from beachsim.friction import law_code
-from beachsim.markov_kernel import _shape_time_increment
+from beachsim.markov_kernel import shape_time_increment
 from beachsim.model.process import Context, Process
 from beachsim.model.state import ACTIVE, SAND, TAU, U1, U2, U3, X, PebbleState, pebble_volume
 from beachsim.unified import SCHEMES, STEP_TOO_LARGE, VANISHED, pair_step_substepped
@@ -103,8 +103,8 @@ def _pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell
                 Fd[U1, k], Fd[U2, k], Fd[U3, k] = w[0], w[1], w[2]
                 Fd[U1, k + 1], Fd[U2, k + 1], Fd[U3, k + 1] = w[3], w[4], w[5]
                 if track_tau:
-                    C[TAU, slot[p]] += _shape_time_increment(h, a3, w[2])
-                    C[TAU, slot[q]] += _shape_time_increment(h, b3, w[5])
+                    C[TAU, slot[p]] += shape_time_increment(h, a3, w[2])
+                    C[TAU, slot[q]] += shape_time_increment(h, b3, w[5])
                 va = pebble_volume(w[0], w[1], w[2])
                 vb = pebble_volume(w[3], w[4], w[5])
                 acc += v_before - va - vb
