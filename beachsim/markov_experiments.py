@@ -16,7 +16,7 @@ Friction coefficients come from :func:`beachsim.flows.critical_friction` at
 the target point, never from the paper's text. Every random choice is seeded
 (``numpy.random.default_rng([seed, stream])``), and the parameters are in
 each dataset's attributes. The defaults are the settings the tests and
-``docs/repro_markov.md`` use; ``docs/markov.md`` explains how they were chosen.
+``docs/paper_reproduction.md`` use; ``docs/markov.md`` explains how they were chosen.
 """
 from __future__ import annotations
 

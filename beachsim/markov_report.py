@@ -1,4 +1,4 @@
-"""Regenerate the multi-body figures and numbers of ``docs/markov.md`` and ``docs/repro_markov.md``.
+"""Regenerate the multi-body figures and numbers of ``docs/markov.md`` and ``docs/paper_reproduction.md``.
 
 ``python -m beachsim.markov_report [--out docs/figures] [--seeds 8]`` runs the
 experiments of :mod:`beachsim.markov_experiments`, saves the figures as

@@ -6,7 +6,7 @@ point (0.5, 0.8) of the pebbles at shape time tau = 0.3
 (:func:`beachsim.markov.convergence_metric`); the deterministic self-dual flow
 from the same start gets 0.0078 there, the start is 0.28 away. "Converges"
 means below 0.05 and "does not converge" above 0.1; the spread of the
-measure over 8 seeds is in ``docs/repro_markov.md``.
+measure over 8 seeds is in ``docs/paper_reproduction.md``.
 """
 from __future__ import annotations
 

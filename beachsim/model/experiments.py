@@ -1,4 +1,4 @@
-"""Beach-model experiments behind the sigma-limit checks (tests and ``docs/repro_beach.md``).
+"""Beach-model experiments behind the sigma-limit checks (tests and ``docs/paper_reproduction.md``).
 
 The paper replaces transport by omitting pebbles whose size differs from all
 others by more than ``e^sigma`` (section 5, Fig. 8). Here the same pebbles
@@ -99,7 +99,7 @@ _HEAD = "| beach | tau | convergence metric, mean (min - max) over seeds | fract
 
 
 def tables(seeds=(1, 2, 3)) -> str:
-    """The Markdown tables of ``docs/repro_beach.md`` (sorting vs mixed, Pe and rate sweeps, shape drift)."""
+    """The Markdown tables of ``docs/paper_reproduction.md`` (sorting vs mixed, Pe and rate sweeps, shape drift)."""
     tau = markov.TAU_EVAL
     out = [f"Deterministic self-dual flow from {SEGREGATION_CENTER}: distance {deterministic_distance(SEGREGATION_CENTER, tau):.4f} "
            f"at tau = {tau:g}, {deterministic_distance(SEGREGATION_CENTER, tau / 3):.4f} at tau = {tau / 3:g}.", "",

@@ -1,7 +1,7 @@
 """Paper claims checked with the PDE (``python -m beachsim.pde.repro [name ...]``).
 
 Each function returns a small dict of measured numbers; ``main`` prints them
-as Markdown. ``docs/repro_pde.md`` records the results and the commands.
+as Markdown. ``docs/paper_reproduction.md`` records the results and the commands.
 
 * ``bloore``: eq (Bloore2), a sphere of radius ``R`` abraded by spheres of
   radius ``r`` is stable iff ``R / r < 3``. Linearising ``dh/dt = -v`` about
