@@ -178,13 +178,25 @@ def pair_time_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
 
 
 @_jit
+def _shrunk(a1, a2, a3, o1, o2, o3):
+    """Sorted box ``a`` is finite, positive and nowhere larger than the sorted box ``o``."""
+    ok = True
+    for new, old in ((a1, o1), (a2, o2), (a3, o3)):
+        if not (math.isfinite(new) and new > 0.0 and new <= old * (1.0 + 1e-12)):
+            ok = False
+    return ok
+
+
+@_jit
 def pair_step_substepped(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme, max_rel, max_sub, sand):
     """Advance a pair by ``dt``, splitting it so no half-axis changes by more than ``max_rel``.
 
     Sub-step lengths are ``min(remaining, max_rel / rate)`` with the rate of
     :func:`pair_time_scale` re-evaluated before every sub-step (rates grow as
     pebbles shrink); the rates used for the size of a sub-step are also its
-    first stage, so an un-split Euler step costs one evaluation.
+    first stage, so an un-split Euler step costs one evaluation. An RK4 sub-step whose
+    result has a non-positive, non-finite or growing half-axis is rejected and retried with
+    half the length (Euler sub-steps cannot fail so for ``max_rel < 1``: every rate is <= 0).
 
     Returns
     -------
@@ -205,10 +217,17 @@ def pair_step_substepped(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme, ma
         h = remaining
         if rate * h > max_rel:
             h = max_rel / rate
-        if n_sub >= max_sub:
-            return u1, u2, u3, v1, v2, v3, n_sub, STEP_TOO_LARGE
-        u1, u2, u3, v1, v2, v3 = _pair_step_k(u1, u2, u3, v1, v2, v3, k, h, nu_s, nu_r, law, scheme)
-        n_sub += 1
+        # RK4's later stages can overshoot where the first-stage estimate did not: a sub-step
+        # that makes an axis non-positive, non-finite or larger is rejected and halved
+        while True:
+            if n_sub >= max_sub:
+                return u1, u2, u3, v1, v2, v3, n_sub, STEP_TOO_LARGE
+            w = _pair_step_k(u1, u2, u3, v1, v2, v3, k, h, nu_s, nu_r, law, scheme)
+            n_sub += 1
+            if scheme == 0 or (_shrunk(w[0], w[1], w[2], u1, u2, u3) and _shrunk(w[3], w[4], w[5], v1, v2, v3)):
+                break
+            h *= 0.5
+        u1, u2, u3, v1, v2, v3 = w
         if u1 < sand or v1 < sand:
             return u1, u2, u3, v1, v2, v3, n_sub, VANISHED
         t = t + h if h < remaining else dt
