@@ -39,7 +39,9 @@ from beachsim.friction import law_code
 from beachsim.unified import SCHEMES, box_coefficients, unified_rates_any
 
 __all__ = ["Level", "LEVELS", "LEVEL_NAMES", "DEFAULT_LEVEL", "TARGETS", "resolve", "scene_target",
-           "apply_to_scene", "level_table", "mean_field_limit", "mean_field_rates", "population_statistics"]
+           "apply_to_scene", "beach_time_step", "level_table", "mean_field_limit", "mean_field_rates",
+           "population_statistics",
+           "BEACH_STATS", "shipped_beach_scene", "beach_final_pebbles", "beach_statistics", "paired_weak_errors"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,9 @@ class Level:
         Sub-step limit of the beach model's abrasion (``abrasion.max_rel_change``), 1.
     beach_splitting : str
         Operator splitting of transport and abrasion (``time.splitting``).
+    beach_kdt : float
+        Largest ``transport.restoring_rate * time.dt`` (dimensionless): the step of the transport's
+        Euler update of the null-point drift; :func:`beach_time_step` caps ``beach_dt`` with it.
     flow_method : str
         Integrator of the deterministic flows (``beachsim.flows``, ``method``).
     flow_rtol : float
@@ -76,6 +81,7 @@ class Level:
     beach_dt: float
     beach_max_rel: float
     beach_splitting: str
+    beach_kdt: float
     flow_method: str
     flow_rtol: float
 
@@ -83,41 +89,60 @@ class Level:
 LEVEL_NAMES = ("fast", "balanced", "reference")
 DEFAULT_LEVEL = "balanced"
 
-#: the accuracy levels; the comments quote the measurements that chose each number
-#: (benchmarks/bench_weak_error.py, docs/performance_weak_error.md)
+# The numbers below come from benchmarks/bench_weak_error.py (full run, docs/performance_weak_error.md).
+# Multi-body process (64 pebbles, 64 seeds, weak error against the dt -> 0 mean-field limit):
+#   the weak error is first order (observed 1.05) before sizes spread, ~5 x relative dt in mean y1;
+#   once pebbles vanish it converges more slowly (order ~0.5: the update-order noise is amplified by
+#   the size instability), e.g. survivors at T = 0.7 of the Fig. 8 start: -15 of 43 at dt 1e-3,
+#   -7.9 at 1e-4, -1.5 at 1e-5. RK4 pair steps cut the error by <= 25 % at 1.5-2.5x the cost, and
+#   overshoot to negative half-axes above max_rel_change 0.1 (safety scan), so every level is Euler.
+#   max_rel_change 0.3 / 0.1 / 0.03 at dt 1e-4: identical within the noise (splits happen only near
+#   extinction); at dt 1e-2 it matters (mean y1 error 1.8e-2 / 7.6e-3 / 3.2e-3), irrelevant at <= 1e-3.
+# Beach model (shipped scenes at 1/10 of their pebbles, 6 seeds, against dt 0.00125 Strang):
+#   combined, mean y1: Lie 1.1e-3 / 4.9e-4 / 1.0e-4 at dt 0.04 / 0.02 / 0.01 (order ~1); pebble count
+#   +7.3 of 665 at 0.04, within noise (+-2) at <= 0.02; shape_grading mean x: Lie -0.125 / -0.081 /
+#   -0.042 m, Strang -0.062 / -0.040 / -0.015 m at 0.04 / 0.02 / 0.01 (Strang halves the splitting
+#   error; it stays first order because the transport step is Euler). RK4 at dt 0.02 removes the
+#   combined mean-y1 bias (4.1e-4 -> 0 +- 2e-4) at 1.3x the cost of Euler. Below dt 0.005 every
+#   statistic is within the noise (~1e-4 in mean y1).
+# Flows (shipped flow scenes, against DOP853 rtol 1e-13): end-state error 6.6e-6 / 5.8e-10 / 2.2e-10 at
+#   rtol 1e-6 / 1e-10 / 1e-12, wall 0.03 / 0.05 / 0.06 s (rtol 1e-12 is at DOP853's round-off floor).
 LEVELS: dict[str, Level] = {
     "fast": Level(
         markov_scheme="euler",
-        markov_dt=1e-3,
-        markov_max_rel=0.1,
+        markov_dt=1e-3,        # mean-y1 weak error ~6e-3 (5e-3 .. 7e-3 over the cases) at 1/10 of the cost
+        markov_max_rel=0.1,    # splits are rare at dt <= 1e-3; 0.1 is the largest limit safe for RK4 too
         beach_scheme="euler",
-        beach_dt=0.02,
-        beach_max_rel=0.1,
-        beach_splitting="lie",
+        beach_dt=0.02,         # combined: mean y1 +4.9e-4, count within noise; 2x cheaper than 0.01
+        beach_max_rel=0.1,     # combined at dt 0.04: 0.3 / 0.1 / 0.02 differ within the noise
+        beach_splitting="lie",  # one transport call per step; Strang halves only the position error
+        beach_kdt=0.1,         # restoring_rate * dt of the measured scenes (k = 5) at dt 0.02
         flow_method="DOP853",
-        flow_rtol=1e-6,
+        flow_rtol=1e-6,        # end-state error <= 7e-6, half the time of rtol 1e-10
     ),
     "balanced": Level(
         markov_scheme="euler",
-        markov_dt=1e-4,
+        markov_dt=1e-4,        # the paper's step: mean-y1 weak error ~5e-4; late survivors -18 %
         markov_max_rel=0.1,
-        beach_scheme="euler",
-        beach_dt=0.01,
-        beach_max_rel=0.05,
+        beach_scheme="rk4",    # the shipped scenes' choice; removes the pair-step bias at 1.3x cost
+        beach_dt=0.01,         # combined mean y1 1.3e-4 +- 0.9e-4; shape_grading x -0.015 m (Strang)
+        beach_max_rel=0.05,    # the schema default; 1.02 sub-steps per pair at dt 0.01
         beach_splitting="strang",
+        beach_kdt=0.05,
         flow_method="DOP853",
-        flow_rtol=1e-10,
+        flow_rtol=1e-10,       # end-state error <= 6e-10 (the flows' default)
     ),
     "reference": Level(
         markov_scheme="euler",
-        markov_dt=1e-5,
-        markov_max_rel=0.02,
+        markov_dt=1e-5,        # mean-y1 weak error ~5e-5; late survivors -1.5 of 43 (the slowest statistic)
+        markov_max_rel=0.1,    # 0.3 / 0.1 / 0.03 at dt 1e-4: no difference beyond the noise
         beach_scheme="rk4",
-        beach_dt=0.0025,
-        beach_max_rel=0.02,
+        beach_dt=0.0025,       # every statistic within the noise of the dt 0.00125 reference; 5x balanced
+        beach_max_rel=0.02,    # 1.17 sub-steps per pair at dt 0.01: keeps the split pairs accurate too
         beach_splitting="strang",
+        beach_kdt=0.0125,
         flow_method="DOP853",
-        flow_rtol=1e-12,
+        flow_rtol=1e-12,       # at DOP853's round-off floor (error 2e-10 against rtol 1e-13)
     ),
 }
 
@@ -238,7 +263,9 @@ def apply_to_scene(scene: dict) -> dict:
     applied), *before* the schema's defaults are filled in, so that a key the
     user wrote is told apart from a default. Keys the scene sets itself are
     kept (explicit settings win); the other keys of the scene's target
-    (:func:`scene_target`, :data:`TARGETS`) get the level's value. The
+    (:func:`scene_target`, :data:`TARGETS`) get the level's value; a beach
+    scene's ``time.dt`` is :func:`beach_time_step` (the level's step, capped
+    for fast abrasion or strong restoring drift). The
     ``accuracy`` key is kept, holding the level, so the model can write it to
     the output's attributes. A scene without ``accuracy`` is returned
     unchanged (a copy): its defaults stay those of the schema.
@@ -272,7 +299,13 @@ def apply_to_scene(scene: dict) -> dict:
         section = out.get(sec)
         if isinstance(section, dict) and section.get(key) is not None:
             explicit[dotted] = section[key]
-    settings = resolve(level, scene_target(out), **explicit)
+    target = scene_target(out)
+    if target == "beach" and "time.dt" not in explicit:
+        explicit["time.dt"] = beach_time_step(level, out)
+        settings = resolve(level, target, **explicit)
+        settings["overridden"].remove("time.dt")
+    else:
+        settings = resolve(level, target, **explicit)
     for dotted in keys:
         sec, key = dotted.split(".")
         section = out.setdefault(sec, {})
@@ -280,6 +313,41 @@ def apply_to_scene(scene: dict) -> dict:
             raise ValueError(f"scene section {sec!r} must be a table (dict); got {section!r}")
         section[key] = settings[dotted]
     return out
+
+
+def beach_time_step(level: str | None, scene: dict) -> float:
+    """The level's ``time.dt`` for a raw beach scene (model time units).
+
+    The level's ``beach_dt`` was measured on scenes with ``abrasion.rate = 1``
+    and ``transport.restoring_rate = 5``. The two operators' dimensionless
+    steps are the box time per step ``rate * dt`` and the transport's
+    ``restoring_rate * dt``, so the step is capped to keep both at most what
+    was measured: ``dt = min(beach_dt, beach_dt / rate, beach_kdt / restoring_rate)``
+    (a term only when the scene runs that process, the null-point law for
+    the transport term; keys the scene does not set take the schema's
+    defaults). It is never enlarged.
+    """
+    from beachsim.model.schema import SCHEMA
+
+    level = DEFAULT_LEVEL if level is None else level
+    check_choice(level, "accuracy", LEVEL_NAMES)
+    lv = LEVELS[level]
+
+    def get(sec, key):
+        v = scene.get(sec, {}).get(key) if isinstance(scene.get(sec), dict) else None
+        return SCHEMA[sec][key].default if v is None else v
+
+    procs = scene.get("processes", SCHEMA["processes"].default)
+    dt = lv.beach_dt
+    if "abrasion" in procs:
+        rate = float(get("abrasion", "rate"))
+        if rate > 1.0:
+            dt = min(dt, lv.beach_dt / rate)
+    if "transport" in procs and get("transport", "law") == "null_point":
+        k = float(get("transport", "restoring_rate"))
+        if k > 0.0:
+            dt = min(dt, lv.beach_kdt / k)
+    return dt
 
 
 def level_table() -> list[dict[str, Any]]:
@@ -422,3 +490,105 @@ def population_statistics(u) -> dict[str, float]:
         return {"mean_y1": np.nan, "mean_y2": np.nan, "mean_length": np.nan, "count": 0}
     return {"mean_y1": float(np.mean(v[:, 0] / v[:, 2])), "mean_y2": float(np.mean(v[:, 1] / v[:, 2])),
             "mean_length": float(np.mean(2.0 * v[:, 2])), "count": int(v.shape[0])}
+
+
+# --------------------------------------------------------------------------- measuring a beach run
+#: statistics of the active pebbles compared by :func:`paired_weak_errors`
+BEACH_STATS = ("mean_y1", "mean_y2", "mean_length", "count", "mean_x", "grading")
+
+
+def shipped_beach_scene(name: str, *, scale: float, seed: int, settings: dict,
+                        t_end: float | None = None) -> dict:
+    """A shipped beach scene (raw dict) prepared for accuracy measurements.
+
+    ``scale`` times its pebbles (initial count and supply rate: the in-cell
+    pairing makes the law of a pebble independent of the count), the given
+    ``seed``, numerical ``settings`` (dotted keys, e.g. ``{"time.dt": 0.005}``),
+    optionally another end time (model time units), and the cheapest output
+    (totals at ``t = 0`` and ``t_end`` only).
+    """
+    from beachsim import scenarios
+
+    check_positive(scale, "scale")
+    raw = scenarios.read_toml(scenarios.resolve_scene(name))
+    if "experiment" in raw:
+        raise ValueError(f"scene {name!r} is an experiment scene, not a beach scene")
+    raw["seed"] = int(seed)
+    ini = raw.setdefault("initial", {})
+    ini["count"] = max(2, int(round(ini.get("count", 10000) * scale)))
+    if "supply" in raw.get("processes", []):
+        raw.setdefault("supply", {})["rate"] = raw["supply"].get("rate", 100.0) * scale
+    raw.setdefault("output", {}).update(diagnostics=["count"], snapshot_times=[])
+    tm = raw.setdefault("time", {})
+    if t_end is not None:
+        tm["t_end"] = float(t_end)
+    tm["output_every"] = 10**6  # t = 0 and t_end only
+    for dotted, v in settings.items():
+        sec, key = dotted.split(".")
+        raw.setdefault(sec, {})[key] = v
+    return raw
+
+
+def beach_final_pebbles(scene: dict) -> tuple[dict[str, np.ndarray], float]:
+    """Run a beach scene; the final active pebbles and the wall time of the run (s).
+
+    Returns ``({"y1", "y2", "length" (mm), "x" (m), "substeps"}, wall)``;
+    ``substeps`` is the run's mean number of sub-steps per pair update.
+    """
+    import time
+
+    from beachsim.model import Beach
+
+    b = Beach(scene)
+    t0 = time.perf_counter()
+    ds = b.run()
+    wall = time.perf_counter() - t0
+    p = b.pebbles()
+    u3 = p["u3"]
+    return {"y1": p["u1"] / u3, "y2": p["u2"] / u3, "length": 2.0 * u3, "x": p["x"],
+            "substeps": float(ds.attrs.get("abrasion_mean_substeps", 0.0))}, wall
+
+
+def beach_statistics(sample: dict) -> dict[str, float]:
+    """:data:`BEACH_STATS` of a :func:`beach_final_pebbles` sample.
+
+    Means of ``y1``, ``y2``, length (mm) and position ``x`` (m), the count, and
+    the grading ``corr(x, ln length)`` (NaN with fewer than 3 pebbles or all at one x).
+    """
+    n = sample["x"].size
+    if n == 0:
+        return {**{k: float("nan") for k in BEACH_STATS}, "count": 0}
+    grading = (float(np.corrcoef(sample["x"], np.log(sample["length"]))[0, 1])
+               if n > 2 and np.ptp(sample["x"]) > 0 and np.ptp(sample["length"]) > 0 else float("nan"))
+    return {"mean_y1": float(sample["y1"].mean()), "mean_y2": float(sample["y2"].mean()),
+            "mean_length": float(sample["length"].mean()), "count": n, "mean_x": float(sample["x"].mean()),
+            "grading": grading}
+
+
+def paired_weak_errors(samples, refs) -> dict:
+    """Weak errors of runs against references paired by seed.
+
+    ``samples[k]`` and ``refs[k]`` are :func:`beach_final_pebbles` samples of
+    the same scene and seed (hence the same initial population, whose
+    sampling noise then cancels) at two numerical settings. Returns, for each
+    of :data:`BEACH_STATS`, ``(mean difference, its standard error)`` over the
+    pairs, and ``W1_y1``, ``W1_y2``, ``W1_length`` (mm), ``W1_x`` (m): the 1D
+    Wasserstein distances between the pooled distributions.
+    """
+    from scipy.stats import wasserstein_distance
+
+    if len(samples) != len(refs) or not samples:
+        raise ValueError(f"samples and refs must be non-empty lists of equal length; got {len(samples)} "
+                         f"and {len(refs)}")
+    d = np.array([[beach_statistics(a)[s] - beach_statistics(b)[s] for s in BEACH_STATS]
+                  for a, b in zip(samples, refs)], dtype=float)
+    out: dict = {}
+    for i, s in enumerate(BEACH_STATS):
+        col = d[:, i][np.isfinite(d[:, i])]
+        out[s] = (float(col.mean()) if col.size else float("nan"),
+                  float(col.std(ddof=1) / np.sqrt(col.size)) if col.size > 1 else float("nan"))
+    for v in ("y1", "y2", "length", "x"):
+        a = np.concatenate([smp[v] for smp in samples])
+        b = np.concatenate([smp[v] for smp in refs])
+        out[f"W1_{v}"] = float(wasserstein_distance(a, b)) if a.size and b.size else float("nan")
+    return out

@@ -263,73 +263,11 @@ def _markov_part(quick: bool, plt) -> tuple[list[str], dict]:
 
 # --------------------------------------------------------------------------- beach model
 BEACH_SCENES = ("combined", "pure_abrasion", "pure_transport", "shape_grading", "supply_and_export")
-BEACH_STATS = ("mean_y1", "mean_y2", "mean_length", "count", "mean_x", "grading")
-
-
-def beach_scene(name: str, *, scale: float, seed: int, settings: dict, t_end: float | None = None) -> dict:
-    """A shipped beach scene with ``scale`` times its pebbles (initial count and supply rate), given
-    numerical ``settings`` (dotted keys) and seed, and the cheapest output (totals only)."""
-    from beachsim import scenarios
-
-    raw = scenarios.read_toml(scenarios.resolve_scene(name))
-    raw["seed"] = int(seed)
-    raw.setdefault("initial", {})["count"] = max(2, int(round(raw["initial"].get("count", 10000) * scale)))
-    if "supply" in raw.get("processes", []):
-        raw.setdefault("supply", {})["rate"] = raw["supply"].get("rate", 100.0) * scale
-    raw.setdefault("output", {}).update(diagnostics=["count"], snapshot_times=[])
-    tm = raw.setdefault("time", {})
-    if t_end is not None:
-        tm["t_end"] = t_end
-    tm["output_every"] = 10**6  # t = 0 and t_end only
-    for dotted, v in settings.items():
-        sec, key = dotted.split(".")
-        raw.setdefault(sec, {})[key] = v
-    return raw
-
-
-def beach_sample(raw: dict) -> tuple[dict, float]:
-    """Run a scene; return the final active pebbles ``(y1, y2, length, x)`` and the wall time (s)."""
-    from beachsim.model import Beach
-
-    b = Beach(raw)
-    t0 = time.perf_counter()
-    b.run()
-    wall = time.perf_counter() - t0
-    p = b.pebbles()
-    u1, u2, u3 = p["u1"], p["u2"], p["u3"]
-    return {"y1": u1 / u3, "y2": u2 / u3, "length": 2.0 * u3, "x": p["x"]}, wall
-
-
-def beach_statistics(smp: dict) -> dict:
-    """Means of y1, y2, length (mm), x (m), the count, and the grading ``corr(x, ln length)``."""
-    n = smp["x"].size
-    if n == 0:
-        return {k: np.nan for k in BEACH_STATS} | {"count": 0}
-    g = float(np.corrcoef(smp["x"], np.log(smp["length"]))[0, 1]) if n > 2 and np.ptp(smp["x"]) > 0 else np.nan
-    return {"mean_y1": float(smp["y1"].mean()), "mean_y2": float(smp["y2"].mean()),
-            "mean_length": float(smp["length"].mean()), "count": n, "mean_x": float(smp["x"].mean()),
-            "grading": g}
-
-
-def beach_weak_errors(samples, refs) -> dict:
-    """Per-seed paired differences of :data:`BEACH_STATS` (mean, SE) and pooled W1 of y1, y2, length, x.
-
-    Run ``k`` and reference ``k`` share the seed, hence the initial population: the sampling
-    noise of the initial state cancels in the difference.
-    """
-    d = np.array([[beach_statistics(a)[s] - beach_statistics(b)[s] for s in BEACH_STATS]
-                  for a, b in zip(samples, refs)], dtype=float)
-    out = {}
-    for i, s in enumerate(BEACH_STATS):
-        col = d[:, i]
-        ok = np.isfinite(col)
-        out[s] = (float(np.mean(col[ok])) if ok.any() else np.nan,
-                  float(np.std(col[ok], ddof=1) / np.sqrt(ok.sum())) if ok.sum() > 1 else np.nan)
-    for v in ("y1", "y2", "length", "x"):
-        a = np.concatenate([smp[v] for smp in samples])
-        b = np.concatenate([smp[v] for smp in refs])
-        out[f"W1_{v}"] = float(wasserstein_distance(a, b)) if a.size and b.size else np.nan
-    return out
+BEACH_STATS = accuracy.BEACH_STATS
+beach_scene = accuracy.shipped_beach_scene
+beach_sample = accuracy.beach_final_pebbles
+beach_statistics = accuracy.beach_statistics
+beach_weak_errors = accuracy.paired_weak_errors
 
 
 def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
@@ -406,6 +344,32 @@ def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
     fig.tight_layout()
     fig.savefig(FIG_DIR / "weak_error_beach.png", dpi=85)
     plt.close(fig)
+
+    # sub-step limit of the abrasion (only pairs that would change a half-axis by more than it are split)
+    name = "combined"
+    refs = [beach_sample(beach_scene(name, scale=scale, seed=sd, settings={
+        "time.dt": dt_ref, "time.splitting": "strang", "abrasion.scheme": "euler"}))[0] for sd in seeds]
+    lines += [f"**Sub-step limit `abrasion.max_rel_change`** ({name}, Strang; against the same reference)", "",
+              "| scheme | dt | max_rel_change | sub-steps per pair | mean y1 | mean length (mm) | count | "
+              "wall s / run |", "|---|---|---|---|---|---|---|---|"]
+    for sch, dt in (("euler", 0.04), ("euler", 0.01), ("rk4", 0.01)):
+        for mr in (0.3, 0.1, 0.05, 0.02):
+            if sch == "rk4" and mr > 0.1:  # RK4 sub-steps overshoot above 0.1 (see the safety table)
+                continue
+            smps, wall = [], 0.0
+            for sd in seeds:
+                smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings={
+                    "time.dt": dt, "time.splitting": "strang", "abrasion.scheme": sch,
+                    "abrasion.max_rel_change": mr}))
+                smps.append(smp)
+                wall += w
+            r = beach_weak_errors(smps, refs)
+            r["wall_s"] = wall / len(seeds)
+            sub = float(np.mean([m["substeps"] for m in smps]))
+            results[(name, "mr", sch, dt, mr)] = r
+            lines.append(f"| {sch} | {dt:g} | {mr} | {sub:.3f} | {_fmt(*r['mean_y1'])} | {_fmt(*r['mean_length'])} | "
+                         f"{_fmt(*r['count'])} | {r['wall_s']:.2f} |")
+    lines.append("")
     return lines, results
 
 
@@ -443,7 +407,8 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
              "full scene (cost is linear in the pebble count).", ""]
     flow_scenes = [n for n in scenarios.shipped_scenes() if n in ("paper_friction_attractor", "paper_friction_saddle",
                                                                   "paper_steady_state_loops")]
-    lines += ["| flow scene | level | method, rtol | end-state error | end-time error | wall s |", "|---|---|---|---|---|---|"]
+    lines += ["| flow scene | level | method, rtol | end-state error | end-time error | wall s |",
+              "|---|---|---|---|---|---|"]
     for name in flow_scenes:
         for lv in accuracy.LEVEL_NAMES:
             st_ = accuracy.resolve(lv, "flow_scene")
@@ -456,7 +421,8 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
     # the sigma sweep (multi-body process)
     sigmas = "[inf, 2.0, 0.3]"
     n_seeds = 2 if quick else 4
-    lines += [f"| scene | level | relative dt | metric sigma = inf | sigma = 2 | sigma = 0.3 | wall s ({n_seeds} seeds x 3 "
+    lines += [f"| scene | level | relative dt | metric sigma = inf | sigma = 2 | sigma = 0.3 | "
+              f"wall s ({n_seeds} seeds x 3 "
               "sigmas) |", "|---|---|---|---|---|---|---|"]
     for lv in accuracy.LEVEL_NAMES:
         dt = accuracy.resolve(lv, "sigma_sweep")["sweep.dt"]
@@ -482,8 +448,11 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
               "W1 x (m) | wall s / run | full scene, s (extrapolated) |", "|---" * 10 + "|"]
     for name in scenes:
         refs = [beach_sample(beach_scene(name, scale=scale, seed=sd, settings=ref_settings))[0] for sd in seeds]
+        raw0 = scenarios.read_toml(scenarios.resolve_scene(name))
         for lv in accuracy.LEVEL_NAMES:
-            st_ = {k: v for k, v in accuracy.resolve(lv, "beach").items() if "." in k}
+            # what `accuracy = lv` gives this scene (its own numerical keys removed)
+            st_ = {k: v for k, v in accuracy.resolve(lv, "beach", **{
+                "time.dt": accuracy.beach_time_step(lv, raw0)}).items() if "." in k}
             smps, wall = [], 0.0
             for sd in seeds:
                 smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings=st_))

@@ -249,3 +249,51 @@ def test_multi_body_levels_order_the_weak_error_and_the_cost():
     assert ef - 2 * sf > 3 * (eb + 2 * sb)
     assert eb - 2 * sb > 3 * (er + 2 * sr)
     assert cf < cb < cr
+
+
+def test_beach_time_step_is_capped_by_the_operators_own_steps():
+    lv = LEVELS["fast"]
+    assert accuracy.beach_time_step("fast", {}) == lv.beach_dt  # default scene: k = 5, rate = 1
+    assert accuracy.beach_time_step("fast", {"transport": {"restoring_rate": 50.0}}) == pytest.approx(
+        lv.beach_kdt / 50.0)
+    assert accuracy.beach_time_step("fast", {"abrasion": {"rate": 4.0}}) == pytest.approx(lv.beach_dt / 4.0)
+    # never enlarged; only the processes the scene runs count
+    assert accuracy.beach_time_step("fast", {"abrasion": {"rate": 0.25}}) == lv.beach_dt
+    assert accuracy.beach_time_step("fast", {"processes": ["abrasion"], "transport": {"restoring_rate": 50.0}}) \
+        == lv.beach_dt
+    assert accuracy.beach_time_step("fast", {"transport": {"law": "uniform_drift", "restoring_rate": 50.0}}) \
+        == lv.beach_dt
+    out = apply_to_scene({"accuracy": "fast", "transport": {"restoring_rate": 50.0}})
+    assert out["time"]["dt"] == pytest.approx(lv.beach_kdt / 50.0)
+    for level in LEVEL_NAMES:  # every level keeps the model's transport stability rule k dt < 1
+        from beachsim.model import validate_config
+
+        scene = apply_to_scene({"accuracy": level, "transport": {"restoring_rate": 400.0}})
+        scene.pop("accuracy")
+        validate_config(scene)
+
+
+def test_beach_levels_order_the_weak_error_and_the_cost():
+    """The combined scene at 1/20 of its pebbles to t = 2, 4 seeds, against Strang + RK4 at dt 0.00125.
+
+    Measured: fast (dt 0.02, Lie, Euler) is off in mean y2 by 6.6e-4 (12 standard errors); balanced
+    and reference are within the noise (|error| + 2 SE = 1.6e-4 and 2.6e-4, the standard errors
+    differing by the seeds' luck), so each is required to beat fast by a factor 2 beyond 2 SE. Each
+    seed shares the initial population with its reference, so the initial sampling noise cancels.
+    """
+    from beachsim.accuracy import beach_final_pebbles as beach_sample
+    from beachsim.accuracy import paired_weak_errors as beach_weak_errors
+    from beachsim.accuracy import shipped_beach_scene as beach_scene
+
+    ref = {"time.dt": 0.00125, "time.splitting": "strang", "abrasion.scheme": "rk4", "abrasion.max_rel_change": 0.02}
+    refs = [beach_sample(beach_scene("combined", scale=0.05, seed=s, settings=ref, t_end=2.0))[0] for s in range(4)]
+    err, cost = {}, {}
+    for level in LEVEL_NAMES:
+        st_ = {k: v for k, v in resolve(level, "beach").items() if "." in k}
+        runs = [beach_sample(beach_scene("combined", scale=0.05, seed=s, settings=st_, t_end=2.0)) for s in range(4)]
+        err[level] = beach_weak_errors([r[0] for r in runs], refs)["mean_y2"]
+        cost[level] = sum(r[1] for r in runs)
+    (ef, sf), (eb, sb), (er, sr) = (err[n] for n in LEVEL_NAMES)
+    assert abs(ef) > 5 * sf
+    assert abs(eb) + 2 * sb < abs(ef) / 2 and abs(er) + 2 * sr < abs(ef) / 2
+    assert cost["fast"] < cost["balanced"] < cost["reference"]
