@@ -452,7 +452,13 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
 
         def rhs(_t, x, m=m, buf=buf):
             mean_field_rates(x.reshape(m, 3), float(nu_s), float(nu_r), code, buf)
-            return buf.ravel().copy()
+            r = buf.ravel().copy()
+            # a trial stage far past a vanishing (stiff near extinction) can overflow: a huge finite
+            # rate makes the solver reject and shrink that step instead of propagating inf/NaN
+            bad = ~np.isfinite(r)
+            if bad.any():
+                r[bad] = -1e150
+            return r
 
         def first_sand(_t, x, m=m):
             return float(np.min(x.reshape(m, 3))) - sand_size
@@ -465,7 +471,11 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
             raise RuntimeError(f"mean-field integration failed at T={sol.t[-1]!r}: {sol.message}")
         t_end_seg = sol.t[-1]
         while k_out < t_out.size and t_out[k_out] <= t_end_seg:
-            out_u[k_out, active] = np.sort(sol.sol(t_out[k_out]).reshape(m, 3), axis=1)
+            state = np.sort(sol.sol(t_out[k_out]).reshape(m, 3), axis=1)
+            if not (np.isfinite(state).all() and (state > 0).all()):
+                raise RuntimeError(f"mean-field integration produced a non-finite or non-positive state at "
+                                   f"T={t_out[k_out]!r}; tighten rtol/atol")
+            out_u[k_out, active] = state
             k_out += 1
         if sol.status == 0:
             break

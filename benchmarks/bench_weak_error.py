@@ -319,28 +319,34 @@ def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
                          f"{_fmt(*r['grading'])} | {_fmt(r['W1_y1'])} | {_fmt(r['W1_length'])} | {_fmt(r['W1_x'])} | "
                          f"{r['wall_s']:.2f} |")
         lines.append("")
-        for sp, mk, c in (("lie", "o-", "C0"), ("strang", "s--", "C3")):
-            ds_ = dts + [2 * dt_ref]
+        # the statistic each scene is about: shapes, survivors, grading, positions
+        key, scale_by = {"pure_abrasion": ("count", n_ref), "pure_transport": ("grading", 1.0),
+                         "shape_grading": ("mean_x", 1.0)}.get(name, ("mean_y1", 1.0))
+        label = {"count": "count / reference count", "grading": "grading corr(x, ln length)",
+                 "mean_x": "mean x (m)", "mean_y1": "mean y1"}[key]
+        ds_ = np.array(dts + [2 * dt_ref])
+        for k, (sp, mk, c) in enumerate((("lie", "o-", "C0"), ("strang", "s--", "C3"))):
             rr = [results[(name, sp, "euler", dt)] for dt in ds_]
-            key = "mean_x" if name == "pure_transport" else "mean_y1"
-            e = np.array([r[key][0] for r in rr])
-            s_ = np.array([r[key][1] for r in rr])
-            axes[0, col].errorbar(ds_, np.abs(e), yerr=2 * s_, fmt=mk, color=c, capsize=2, label=f"{sp}: {key}")
-            axes[0, col].plot(ds_, [r["W1_x"] for r in rr], mk[0] + ":", color=c, mfc="none", alpha=0.6,
-                              label=f"{sp}: W1 of x (m)")
-            axes[1, col].errorbar([r["wall_s"] for r in rr], np.abs(e), yerr=2 * s_, fmt=mk, color=c, capsize=2,
+            e = np.array([r[key][0] for r in rr]) / scale_by
+            s_ = np.array([r[key][1] for r in rr]) / scale_by
+            shift = 1.04 if k else 1 / 1.04  # side by side, so the error bars do not hide each other
+            axes[0, col].errorbar(ds_ * shift, e, yerr=2 * s_, fmt=mk, color=c, capsize=2, label=sp)
+            axes[1, col].errorbar([r["wall_s"] for r in rr], e, yerr=2 * s_, fmt=mk, color=c, capsize=2,
                                   label=sp)
-        axes[0, col].set_title(name, fontsize=9)
+        axes[0, col].set_title(f"{name}\nweak error of {label}", fontsize=9)
         for row, xl in enumerate(("dt (model time)", "wall s per run")):
             ax = axes[row, col]
             ax.set_xscale("log")
-            ax.set_yscale("log")
+            ax.axhline(0.0, color="k", lw=0.6)
+            ax.xaxis.set_minor_formatter(plt.NullFormatter())
             ax.set_xlabel(xl)
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize=6)
-    axes[0, 0].set_ylabel("|weak error| against the reference step (± 2 SE)")
-    axes[1, 0].set_ylabel("|weak error|")
-    fig.suptitle("Beach model: weak error against the step and the splitting, and against cost")
+            ax.legend(fontsize=7)
+        axes[0, col].set_xticks(ds_, [f"{d:g}" for d in ds_], fontsize=7)
+        axes[0, col].minorticks_off()
+    axes[0, 0].set_ylabel("weak error against the reference step (± 2 SE)")
+    axes[1, 0].set_ylabel("weak error (± 2 SE)")
+    fig.suptitle("Beach model: weak error (Euler pair steps) against the step and the splitting, and against cost")
     fig.tight_layout()
     fig.savefig(FIG_DIR / "weak_error_beach.png", dpi=85)
     plt.close(fig)
