@@ -40,6 +40,7 @@ from beachsim.unified import SCHEMES, box_coefficients, unified_rates_any
 
 __all__ = ["Level", "LEVELS", "LEVEL_NAMES", "DEFAULT_LEVEL", "TARGETS", "resolve", "scene_target",
            "apply_to_scene", "beach_time_step", "level_table", "mean_field_limit", "mean_field_rates",
+           "mean_field_convergence_metric",
            "population_statistics",
            "BEACH_STATS", "shipped_beach_scene", "beach_final_pebbles", "beach_statistics", "paired_weak_errors"]
 
@@ -416,9 +417,12 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
     -------
     dict
         ``u``: ``(len(times), N, 3)`` sorted half-axes (NaN once vanished, and
-        for every pebble after ``t_stop``); ``alive``: ``(len(times), N)`` bool; ``vanish_time``: ``(N,)`` (NaN if
+        for every pebble after ``t_stop``); ``tau``: ``(len(times), N)`` shape time
+        ``integral dT / u3`` (time/mm, NaN as ``u``); ``alive``: ``(len(times), N)`` bool; ``vanish_time``: ``(N,)`` (NaN if
         not vanished by the last time); ``t_stop``: population time at which
-        fewer than two pebbles were left (inf if never).
+        fewer than two pebbles were left (inf if never); ``final_u`` ``(N, 3)`` and
+        ``final_tau`` ``(N,)``: each pebble's state at vanishing, at ``t_stop`` or at
+        the last time, whichever comes first.
     """
     y = np.array(y0, dtype=float)
     if y.ndim != 2 or y.shape[1] != 3 or y.shape[0] < 2:
@@ -438,8 +442,10 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
     if np.any(u[:, 0] < sand_size):
         raise ValueError(f"y0 holds a pebble that is already sand (y1*y3 < sand_size={sand_size!r} mm)")
     out_u = np.full((t_out.size, n, 3), np.nan)
+    out_tau = np.full((t_out.size, n), np.nan)
     vanish = np.full(n, np.nan)
     active = np.arange(n)
+    tau = np.zeros(n)
     t = 0.0
     t_stop = np.inf
     k_out = 0
@@ -450,9 +456,11 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
             break
         buf = np.empty((m, 3))
 
+        # state: the m half-axis triples, then the m shape times (d tau / dT = 1 / u3)
         def rhs(_t, x, m=m, buf=buf):
-            mean_field_rates(x.reshape(m, 3), float(nu_s), float(nu_r), code, buf)
-            r = buf.ravel().copy()
+            uu = x[:3 * m].reshape(m, 3)
+            mean_field_rates(uu, float(nu_s), float(nu_r), code, buf)
+            r = np.concatenate([buf.ravel(), 1.0 / uu.max(axis=1)])
             # a trial stage far past a vanishing (stiff near extinction) can overflow: a huge finite
             # rate makes the solver reject and shrink that step instead of propagating inf/NaN
             bad = ~np.isfinite(r)
@@ -461,34 +469,84 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
             return r
 
         def first_sand(_t, x, m=m):
-            return float(np.min(x.reshape(m, 3))) - sand_size
+            return float(np.min(x[:3 * m])) - sand_size
 
         first_sand.terminal = True
         first_sand.direction = -1
-        sol = solve_ivp(rhs, (t, t_out[-1]), u[active].ravel(), method="DOP853", rtol=rtol, atol=atol,
-                        events=first_sand, dense_output=True)
+        x0 = np.concatenate([u[active].ravel(), tau[active]])
+        sol = solve_ivp(rhs, (t, t_out[-1]), x0, method="DOP853", rtol=rtol, atol=atol, events=first_sand,
+                        dense_output=True)
         if sol.status < 0:
             raise RuntimeError(f"mean-field integration failed at T={sol.t[-1]!r}: {sol.message}")
         t_end_seg = sol.t[-1]
         while k_out < t_out.size and t_out[k_out] <= t_end_seg:
-            state = np.sort(sol.sol(t_out[k_out]).reshape(m, 3), axis=1)
-            if not (np.isfinite(state).all() and (state > 0).all()):
+            xs = sol.sol(t_out[k_out])
+            state = np.sort(xs[:3 * m].reshape(m, 3), axis=1)
+            if not (np.isfinite(xs).all() and (state > 0).all()):
                 raise RuntimeError(f"mean-field integration produced a non-finite or non-positive state at "
                                    f"T={t_out[k_out]!r}; tighten rtol/atol")
             out_u[k_out, active] = state
+            out_tau[k_out, active] = xs[3 * m:]
             k_out += 1
         if sol.status == 0:
+            xe = sol.y[:, -1]
+            u[active] = np.sort(xe[:3 * m].reshape(m, 3), axis=1)
+            tau[active] = xe[3 * m:]
             break
-        x = sol.y[:, -1].reshape(m, 3)
+        xe = sol.y[:, -1]
+        x = xe[:3 * m].reshape(m, 3)
         gone = np.min(x, axis=1) <= sand_size * (1 + 1e-9)
         if not gone.any():  # pragma: no cover - the event is the minimum reaching sand_size
             gone[np.argmin(np.min(x, axis=1))] = True
         vanish[active[gone]] = t_end_seg
-        u[active] = x
+        u[active] = np.sort(x, axis=1)
+        tau[active] = xe[3 * m:]
         active = active[~gone]
         t = t_end_seg
     alive = np.isfinite(out_u[:, :, 2])
-    return {"u": out_u, "alive": alive, "vanish_time": vanish, "t_stop": t_stop}
+    return {"u": out_u, "tau": out_tau, "alive": alive, "vanish_time": vanish, "t_stop": t_stop,
+            "final_u": u, "final_tau": tau}
+
+
+def mean_field_convergence_metric(y0, *, tau: float = 0.3, nu_s: float = 0.0, nu_r: float = 0.0,
+                                  law: str = "friction10", target=(0.5, 0.8), sand_size: float = 1e-3,
+                                  n_times: int = 4001) -> dict:
+    """The ``dt -> 0`` limit of :func:`beachsim.markov.convergence_summary` (uncorrelated, no omission).
+
+    Each pebble of :func:`mean_field_limit` is taken at the moment its own
+    shape time reaches ``tau`` (time/mm; linear interpolation between
+    ``n_times`` output times, as the process's measure does between records),
+    and the measure is the mean distance of those ``(y1, y2)`` to ``target``
+    over the pebbles that reached ``tau`` before vanishing. Every pebble has
+    reached ``tau`` or vanished by ``T = tau * max(y3)`` (its size only falls).
+
+    Returns
+    -------
+    dict
+        ``metric``, ``n_reached``, ``n_vanished_before``, ``tau``.
+    """
+    from beachsim.metrics import shape_distance
+
+    check_positive(tau, "tau")
+    y = np.asarray(y0, dtype=float)
+    ts = np.linspace(0.0, tau * float(np.max(y[:, 2])) * (1 + 1e-9), int(n_times))
+    mf = mean_field_limit(y, ts, nu_s=nu_s, nu_r=nu_r, law=law, sand_size=sand_size)
+    a1, a2 = [], []
+    for p in range(y.shape[0]):
+        ok = mf["alive"][:, p]
+        # the state at leaving (or at the stop) is the last point, as in the process's measure
+        tp = np.append(mf["tau"][ok, p], mf["final_tau"][p])
+        up = np.vstack([mf["u"][ok, p], mf["final_u"][p]])
+        if tp[-1] < tau:
+            continue
+        k = int(np.searchsorted(tp, tau))
+        w = 1.0 if k == 0 else (tau - tp[k - 1]) / (tp[k] - tp[k - 1])
+        st = up[k] if k == 0 else up[k - 1] + w * (up[k] - up[k - 1])
+        a1.append(st[0] / st[2])
+        a2.append(st[1] / st[2])
+    n_reached = len(a1)
+    return {"metric": shape_distance(np.array(a1), np.array(a2), target) if n_reached else float("nan"),
+            "n_reached": n_reached, "n_vanished_before": int(y.shape[0] - n_reached), "tau": float(tau)}
 
 
 def population_statistics(u) -> dict[str, float]:

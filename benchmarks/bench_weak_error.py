@@ -440,6 +440,17 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
         m = ds["metric"].mean("seed").values
         res[("paper_sigma_sweep", lv)] = (m, wall)
         lines.append(f"| paper_sigma_sweep | {lv} | {dt:g} | " + " | ".join(f"{v:.3f}" for v in m) + f" | {wall:.1f} |")
+    # the dt -> 0 limit of the measure without omission: the mean field of the same populations
+    ns, nr = flows.critical_friction(0.5, 0.8)
+    t0 = time.perf_counter()
+    lim = [accuracy.mean_field_convergence_metric(initial_population(64, seed=sd), nu_s=ns, nu_r=nr)
+           for sd in range(n_seeds)]
+    wall = time.perf_counter() - t0
+    mm = [d["metric"] for d in lim]
+    res[("paper_sigma_sweep", "mean_field")] = mm
+    lines.append(f"| paper_sigma_sweep | dt -> 0 (mean-field limit, `accuracy.mean_field_convergence_metric`) | 0 | "
+                 f"{np.mean(mm):.3f} ({min(mm):.3f}-{max(mm):.3f}; {np.mean([d['n_reached'] for d in lim]):.0f} of "
+                 f"64 reach tau) | - | - | {wall:.1f} |")
     lines.append("")
     # beach scenes
     scale = 0.05 if quick else 0.2

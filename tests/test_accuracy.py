@@ -146,13 +146,14 @@ def test_mean_field_of_two_pebbles_is_the_two_body_flow():
     mf = accuracy.mean_field_limit([y, z], np.append(ts, 1.0), nu_s=NU[0], nu_r=NU[1], rtol=1e-12)
     assert np.isnan(mf["u"][-1]).all()  # after the stop
     # two solvers at rtol 1e-12: agreement to 1e-9 while the sizes are large; near extinction the
-    # rates grow like c / u^2 and the relative difference grows (measured 9e-6 at u3 = 0.007 mm)
+    # rates grow like c / u^2 and the relative difference grows (measured 7e-5 at u3 = 0.0013 mm, just
+    # above the sand size 1e-3 mm)
     early = ts < 0.8 * float(ref["time"][-1])
     for k, p in enumerate(("u", "v")):
         got = mf["u"][:-1, k, :]
         want = np.column_stack([ref[f"{p}{i}"].values[1:-1] for i in (1, 2, 3)])
         np.testing.assert_allclose(got[early], want[early], rtol=1e-9)
-        np.testing.assert_allclose(got, want, rtol=3e-5)
+        np.testing.assert_allclose(got, want, rtol=3e-4)
     # the smaller vanishes where the two-body flow says; then fewer than two are left and the limit stops
     assert ref.attrs["status"] == "vanished"
     assert np.nanmin(mf["vanish_time"]) == pytest.approx(float(ref["time"][-1]), rel=1e-9)
@@ -297,3 +298,18 @@ def test_beach_levels_order_the_weak_error_and_the_cost():
     assert abs(ef) > 5 * sf
     assert abs(eb) + 2 * sb < abs(ef) / 2 and abs(er) + 2 * sr < abs(ef) / 2
     assert cost["fast"] < cost["balanced"] < cost["reference"]
+
+
+def test_mean_field_convergence_metric_of_identical_pebbles_is_the_self_dual_value():
+    """Identical pebbles abrade each other as the self-dual flow; its shape time by a fine trapezoid."""
+    from beachsim.metrics import shape_distance
+
+    y0 = np.array([[0.3, 0.6, 10.0], [0.3, 0.6, 10.0], [0.3, 0.6, 10.0]])
+    got = accuracy.mean_field_convergence_metric(y0, nu_s=NU[0], nu_r=NU[1])
+    ds = flows.self_dual(tuple(y0[0]), nu_s=NU[0], nu_r=NU[1], rtol=1e-12, atol=1e-14,
+                         t_eval=np.linspace(0.0, 2.5, 50001))
+    t, y3 = ds["time"].values, ds["y3"].values
+    tau = np.concatenate([[0.0], np.cumsum(0.5 * (1 / y3[1:] + 1 / y3[:-1]) * np.diff(t))])
+    want = shape_distance([np.interp(0.3, tau, ds["y1"].values)], [np.interp(0.3, tau, ds["y2"].values)])
+    assert got["n_reached"] == 3
+    assert got["metric"] == pytest.approx(want, rel=1e-4)
