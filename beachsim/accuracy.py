@@ -418,8 +418,8 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
     dict
         ``u``: ``(len(times), N, 3)`` sorted half-axes (NaN once vanished, and
         for every pebble after ``t_stop``); ``tau``: ``(len(times), N)`` shape time
-        ``integral dT / u3`` (time/mm, NaN as ``u``); ``alive``: ``(len(times), N)`` bool; ``vanish_time``: ``(N,)`` (NaN if
-        not vanished by the last time); ``t_stop``: population time at which
+        ``integral dT / u3`` (time/mm, NaN as ``u``); ``alive``: ``(len(times), N)``
+        bool; ``vanish_time``: ``(N,)`` (NaN if not vanished by the last time); ``t_stop``: population time at which
         fewer than two pebbles were left (inf if never); ``final_u`` ``(N, 3)`` and
         ``final_tau`` ``(N,)``: each pebble's state at vanishing, at ``t_stop`` or at
         the last time, whichever comes first.
