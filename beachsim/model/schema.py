@@ -117,6 +117,10 @@ SCHEMA: dict[str, Any] = {
     "title": Key("str", "beachsim scene", "-", "title of the run (netCDF global attribute)"),
     "seed": Key("int", 0, "1", "root seed of numpy's SeedSequence; same seed, same output", lo=0,
                 hi=2**63 - 1),
+    "accuracy": Key("str", None, "-", "numerical accuracy level (docs/accuracy.md): sets time.dt, "
+                    "time.splitting, abrasion.scheme and abrasion.max_rel_change unless the scene sets "
+                    "them itself (None: the defaults below)", choices=("fast", "balanced", "reference"),
+                    nullable=True),
     "threads": Key("int", 1, "1", "numba threads used by the parallel kernels (output does not depend on it)",
                    lo=1, hi=256),
     "processes": Key("str_list", ["transport", "abrasion"], "-",
@@ -332,6 +336,18 @@ def validate_config(cfg: dict, source: str = "<config>", *, extra_processes: tup
     if not isinstance(cfg, dict):
         raise ConfigError(source, "", f"a scene must be a dict of sections; got {type(cfg).__name__}")
     names = PROCESS_NAMES + tuple(extra_processes)
+    if cfg.get("accuracy") is not None:
+        # the level fills the numerical keys the scene does not set itself (explicit keys win),
+        # before the defaults are filled so that a written key is told apart from a default
+        from beachsim.accuracy import apply_to_scene
+
+        _check_value(SCHEMA["accuracy"], cfg["accuracy"], "accuracy", source)
+        try:
+            cfg = apply_to_scene(cfg)
+        except ConfigError:
+            raise
+        except ValueError as e:
+            raise ConfigError(source, "accuracy", str(e)) from None
     out = default_config()
 
     def walk(given, schema, target, prefix):
