@@ -44,6 +44,8 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
     p.add_argument("--only", nargs="*", default=None, help="module names, e.g. bench_flows")
     p.add_argument("--out", default=str(ROOT / "docs" / "performance.md"))
+    p.add_argument("--reuse", action="store_true",
+                   help="use the section a module wrote last time (benchmarks/results/NAME.md) instead of rerunning it")
     a = p.parse_args(argv)
     names = sorted(m.name for m in pkgutil.iter_modules([str(Path(__file__).parent)]) if m.name.startswith("bench_"))
     if a.only:
@@ -52,7 +54,13 @@ def main(argv=None) -> int:
              "Speed goals are measured here, never by timed tests.\n", machine()]
     if INTRO.exists():
         parts.append(INTRO.read_text())
+    cache = ROOT / "benchmarks" / "results"
+    cache.mkdir(exist_ok=True)
     for name in names:
+        cached = cache / f"{name}.md"
+        if a.reuse and cached.exists():
+            parts.append(cached.read_text())
+            continue
         t0 = time.perf_counter()
         print(f"[bench] {name} ...", file=sys.stderr, flush=True)
         mod = importlib.import_module(f"benchmarks.{name}")
@@ -60,7 +68,9 @@ def main(argv=None) -> int:
             section = mod.run(quick=a.quick)
         except Exception as exc:  # a failing benchmark is reported, the others still run
             section = f"## {name}\n\nFAILED: {type(exc).__name__}: {exc}\n"
-        parts.append(section.rstrip() + f"\n\n_{name} took {time.perf_counter() - t0:.1f} s._\n")
+        section = section.rstrip() + f"\n\n_{name} took {time.perf_counter() - t0:.1f} s._\n"
+        cached.write_text(section)
+        parts.append(section)
     Path(a.out).write_text("\n".join(parts))
     print(f"wrote {a.out}", file=sys.stderr)
     return 0
