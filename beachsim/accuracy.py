@@ -95,8 +95,9 @@ DEFAULT_LEVEL = "balanced"
 #   the weak error is first order (observed 1.05) before sizes spread, ~5 x relative dt in mean y1;
 #   once pebbles vanish it converges more slowly (order ~0.5: the update-order noise is amplified by
 #   the size instability), e.g. survivors at T = 0.7 of the Fig. 8 start: -15 of 43 at dt 1e-3,
-#   -7.9 at 1e-4, -1.5 at 1e-5. RK4 pair steps cut the error by <= 25 % at 1.5-2.5x the cost, and
-#   overshoot to negative half-axes above max_rel_change 0.1 (safety scan), so every level is Euler.
+#   -7.9 at 1e-4, -1.5 at 1e-5. RK4 pair steps scale the mean-y1 error by 0.4-0.85 but make the mean
+#   length error larger (collisional, dt 1e-3: 5.3e-2 against 4.4e-3 mm) and cost 1.5-2.5x: no
+#   uniform gain, so every level is Euler.
 #   max_rel_change 0.3 / 0.1 / 0.03 at dt 1e-4: identical within the noise (splits happen only near
 #   extinction); at dt 1e-2 it matters (mean y1 error 1.8e-2 / 7.6e-3 / 3.2e-3), irrelevant at <= 1e-3.
 # Beach model (shipped scenes at 1/10 of their pebbles, 6 seeds, against dt 0.00125 Strang):
@@ -112,7 +113,7 @@ LEVELS: dict[str, Level] = {
     "fast": Level(
         markov_scheme="euler",
         markov_dt=1e-3,        # mean-y1 weak error ~6e-3 (5e-3 .. 7e-3 over the cases) at 1/10 of the cost
-        markov_max_rel=0.1,    # splits are rare at dt <= 1e-3; 0.1 is the largest limit safe for RK4 too
+        markov_max_rel=0.1,    # splits are rare at dt <= 1e-3 (0.3 / 0.1 / 0.03 within 1e-3 at 3e-3)
         beach_scheme="euler",
         beach_dt=0.02,         # combined: mean y1 +4.9e-4, count within noise; 2x cheaper than 0.01
         beach_max_rel=0.1,     # combined at dt 0.04: 0.3 / 0.1 / 0.02 differ within the noise
