@@ -96,15 +96,18 @@ def test_experiment_scene_gets_only_the_keys_of_its_kind(kind, keys):
 
 
 def test_level_settings_are_accepted_by_the_beach_schema():
-    from beachsim.model import validate_config
+    from beachsim.model import ConfigError, validate_config
 
     for level in LEVEL_NAMES:
-        scene = apply_to_scene({"accuracy": level})
-        scene.pop("accuracy")  # the schema does not know the key yet (wired by the lead)
-        cfg = validate_config(scene)
+        cfg = validate_config({"accuracy": level})  # the schema applies the level (apply_to_scene)
         for dotted in TARGETS["beach"]:
             sec, key = dotted.split(".")
             assert cfg[sec][key] == resolve(level, "beach")[dotted]
+        # explicit keys win over the level
+        cfg = validate_config({"accuracy": level, "time": {"dt": 0.004}, "abrasion": {"scheme": "euler"}})
+        assert cfg["time"]["dt"] == 0.004 and cfg["abrasion"]["scheme"] == "euler"
+    with pytest.raises(ConfigError, match="accuracy"):
+        validate_config({"accuracy": "precise"})
 
 
 def test_level_settings_are_accepted_by_the_experiment_scenes():
@@ -266,12 +269,11 @@ def test_beach_time_step_is_capped_by_the_operators_own_steps():
         == lv.beach_dt
     out = apply_to_scene({"accuracy": "fast", "transport": {"restoring_rate": 50.0}})
     assert out["time"]["dt"] == pytest.approx(lv.beach_kdt / 50.0)
-    for level in LEVEL_NAMES:  # every level keeps the model's transport stability rule k dt < 1
-        from beachsim.model import validate_config
+    from beachsim.model import validate_config
 
-        scene = apply_to_scene({"accuracy": level, "transport": {"restoring_rate": 400.0}})
-        scene.pop("accuracy")
-        validate_config(scene)
+    for level in LEVEL_NAMES:  # every level keeps the model's transport stability rule k dt < 1
+        cfg = validate_config({"accuracy": level, "transport": {"restoring_rate": 400.0}})
+        assert cfg["time"]["dt"] * 400.0 < 1.0
 
 
 def test_beach_levels_order_the_weak_error_and_the_cost():
