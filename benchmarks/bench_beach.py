@@ -286,10 +286,9 @@ def run(quick: bool = False) -> str:
     one = {r[1]: r[5] for r in rows if r[0] == "numba, 1 thread"}
     lines += ["", "Target of issue 4, a full step at most 100 ns per pebble on one core at N = 10^6: " +
               "; ".join(f"{k}: {v:.0f} ns ({'met' if v <= 100 else 'not met'})" for k, v in one.items()) +
-              f" (N = {n_big:,} here). The friction10 flow pays for a list that "
-              "`beachsim.unified.unified_rates_any` allocates on every call; replaced by tuple arithmetic "
-              "(bitwise identical results, a change requested from the core) the same row measured 87 ns on "
-              "1 thread and 53 ns on 2 threads (2026-12-13, this machine)."]
+              f" (N = {n_big:,} here). Before the core's `unified_rates_any` stopped allocating a list per "
+              "call (2026-12-13) the friction10 row measured 116 ns on 1 thread. Two-thread rows are only "
+              "meaningful on an otherwise idle machine (both cores)."]
     cold, warm = comp
     lines += ["", "Compile time (fresh process, a 500-pebble run with every process and snapshots):", "",
               "| numba cache | import beachsim.model, s | first run, s | second run, s |", "|---|---|---|---|",
