@@ -292,7 +292,10 @@ def simulate(y0, *, n_steps: int, dt: float, dt_mode: str = "relative", nu_s: fl
     if run_code == RUN_STEP_TOO_LARGE:
         p = int(ctr[C_FAILP])
         rate = float(fst[F_FAILRATE])
-        hint = ("use a smaller dt, dt_mode='relative', or on_large_step='split'"
+        safe = max_rel_change / rate  # a step length in time units at the failing state
+        hint = (f"use a step of at most {safe:.3g} time units there"
+                + (" (dt is relative: divide by the population's geometric-mean size)" if dt_mode == "relative"
+                   else "") + ", dt_mode='relative', or on_large_step='split'"
                 if on_large_step == "raise" else f"raise max_substeps={max_substeps} or use a smaller dt")
         raise StepTooLargeError(
             f"pair update {done + 1} (pebble {p}, population time {fst[F_TIME]:.6g}) is too large: a half-axis "

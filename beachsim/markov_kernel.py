@@ -19,7 +19,7 @@ import numpy as np
 
 from beachsim.unified import (
     STEP_TOO_LARGE, VANISHED, box_coefficients, max_relative_rate, pair_step, pair_step_substepped,
-    step_ok, unified_rates_any,
+    pair_time_scale, step_ok, unified_rates_any,
 )
 
 _jit = numba.njit(cache=True)
@@ -344,10 +344,10 @@ def run_block(u, lg, hard, status, tau, age, nupd, left_step, left_time, order, 
                         code = STEP_TOO_LARGE
             if code == STEP_TOO_LARGE:
                 ctr[C_FAILP] = i
-                fst[F_FAILRATE] = max(max_relative_rate(o[0, 0], o[0, 1], o[0, 2], nw[0, 0] - o[0, 0],
-                                                        nw[0, 1] - o[0, 1], nw[0, 2] - o[0, 2]),
-                                      max_relative_rate(o[1, 0], o[1, 1], o[1, 2], nw[1, 0] - o[1, 0],
-                                                        nw[1, 1] - o[1, 1], nw[1, 2] - o[1, 2])) / h
+                # the rate at the state before the step (the result may be overshot and re-sorted),
+                # so that max_rel_change / rate is a step that passes
+                fst[F_FAILRATE] = pair_time_scale(o[0, 0], o[0, 1], o[0, 2], o[1, 0], o[1, 1], o[1, 2],
+                                                  nu_s, nu_r, law)
                 return it, RUN_STEP_TOO_LARGE
             if n_sub > 1:
                 ctr[C_NSPLIT] += 1
