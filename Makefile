@@ -6,6 +6,10 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run test bench install clean
 
+# numba's on-disk cache does not notice when a kernel's callee in another module changes:
+# key the cache directory by the package sources so a stale kernel is never loaded
+export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache/$(shell cat $$(find beachsim -name '*.py' | sort) | sha1sum | cut -c1-12)
+
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
@@ -24,4 +28,4 @@ bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info .numba_cache
