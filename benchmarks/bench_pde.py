@@ -32,14 +32,9 @@ def _machine() -> str:
     import ducc0
     import numba
 
-    cpu = platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from benchmarks.run_all import cpu_name
+
+    cpu = cpu_name()
     return (f"{cpu}, {os.cpu_count()} cores (runs use one), Python {platform.python_version()}, "
             f"numpy {np.__version__}, numba {numba.__version__}, ducc0 {ducc0.__version__}; "
             f"{_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}")

@@ -20,19 +20,24 @@ ROOT = Path(__file__).resolve().parent.parent
 INTRO = ROOT / "docs" / "performance_intro.md"
 
 
+def cpu_name() -> str:
+    """The processor's model name (from /proc/cpuinfo where available)."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return cpu
+
+
 def machine() -> str:
     import numba
     import numpy
     import scipy
 
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_name()
     return (f"- machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}\n"
             f"- Python {platform.python_version()}, numpy {numpy.__version__}, scipy {scipy.__version__}, "
             f"numba {numba.__version__}\n"
