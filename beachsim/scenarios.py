@@ -565,6 +565,18 @@ def validate_experiment(raw: Mapping, source: str = "<config>") -> dict:
     the kinds that use them), so a scene never carries settings that do nothing.
     """
     kind = None
+    if raw.get("accuracy") is not None:
+        # a level fills experiment.method / experiment.rtol or sweep.dt unless the scene sets them
+        from beachsim.accuracy import LEVELS, apply_to_scene
+
+        if raw["accuracy"] not in LEVELS:
+            raise ScenarioError(f"{source}: accuracy: is not an allowed choice; got {raw['accuracy']!r}; "
+                                f"allowed: one of {', '.join(repr(k) for k in LEVELS)}")
+        try:
+            raw = apply_to_scene(dict(raw))
+        except ValueError as e:
+            raise ScenarioError(f"{source}: accuracy: {e}") from None
+    raw = {k: v for k, v in raw.items() if k != "accuracy"}
     exp = raw.get("experiment")
     if isinstance(exp, Mapping):
         kind = _exp_check(EXPERIMENT_SCHEMA["experiment"]["kind"], exp.get("kind"), "experiment.kind", source)

@@ -47,3 +47,22 @@ def test_cli_override_sets_the_level(tmp_path, capsys):
     assert rc == 0
     rc = main(["validate", "combined", "--set", "accuracy=best"])
     assert rc == 2 and "accuracy" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("level", sorted(LEVELS))
+def test_experiment_scenes_take_the_level(level):
+    from beachsim.scenarios import load_scene
+
+    sc = load_scene("paper_friction_attractor", [f"accuracy={level}"])
+    assert sc.config["experiment"]["method"] == LEVELS[level].flow_method
+    assert sc.config["experiment"]["rtol"] == LEVELS[level].flow_rtol
+    # explicit keys win: the shipped sigma sweep sets its own step
+    sw = load_scene("paper_sigma_sweep", [f"accuracy={level}"])
+    assert sw.config["sweep"]["dt"] == load_scene("paper_sigma_sweep").config["sweep"]["dt"]
+
+
+def test_experiment_scene_rejects_an_unknown_level():
+    from beachsim.scenarios import ScenarioError, load_scene
+
+    with pytest.raises(ScenarioError, match=r"accuracy: .*'best'.*'fast', 'balanced', 'reference'"):
+        load_scene("paper_sigma_sweep", ["accuracy=best"])
