@@ -489,28 +489,16 @@ def _exp_check(k: ExpKey, v, dotted: str, source: str):
             return None
         fail("must be given")
     t = k.type
-    if t == "str":
-        if not isinstance(v, str):
-            fail("must be a string")
-        if k.choices is not None and v not in k.choices:
-            close = difflib.get_close_matches(v, [str(c) for c in k.choices], n=1)
-            fail("is not an allowed choice" + (f" (did you mean {close[0]!r}?)" if close else ""))
-        return v
-    if t == "str_list":
-        if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
-            fail("must be a list of strings")
-        return list(v)
-    if t in ("int", "float"):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            fail("must be a number")
-        if t == "int" and not float(v).is_integer():
-            fail("must be an integer")
-        x = int(v) if t == "int" else float(v)
-        if x != x or x in (float("inf"), float("-inf")):
-            fail("must be finite")
-        if k.lo is not None and (x < k.lo or (k.lo_open and x == k.lo)) or k.hi is not None and x > k.hi:
-            fail("is out of range")
-        return x
+    if t in ("str", "str_list", "int", "float", "float_list"):
+        # the beach schema's checker serves the shared types (one set of rules and messages)
+        from beachsim.model.schema import ConfigError, Key, _check_value
+
+        decl = Key(t, None, k.unit, k.doc, lo=k.lo, hi=k.hi, lo_open=k.lo_open, choices=k.choices,
+                   nullable=k.nullable)
+        try:
+            return _check_value(decl, v, dotted, source)
+        except ConfigError as e:
+            raise ScenarioError(str(e)) from None
     if t == "sigma_list":
         if not isinstance(v, list) or not v:
             fail("must be a non-empty list of numbers")

@@ -200,7 +200,7 @@ def test_experiment_validation_errors(tmp_path):
         ('friction.fixed_point=[0.5, 0.8]', "law.*'none'"),
         ("pebbles.names=['a']", "one name per pebble"),
         ("sweep.n_seeds=3", "not used by experiment kind 'steady_state'"),
-        ("experiment.rtol=0.5", r"experiment.rtol: is out of range.*0.5"),
+        ("experiment.rtol=0.5", r"experiment.rtol: is above the allowed range; got 0.5; allowed: \(0, 0.001\]"),
     ]
     for ov, match in cases:
         with pytest.raises(ScenarioError, match=match):
