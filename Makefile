@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/python -m beachsim.main_job
+	$(BIN)/python -m beachsim.cli.main_job
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -2,7 +2,7 @@
 
 Three implementations of the same step, in one process:
 
-* **numba** (the model): the kernels of :mod:`beachsim.model`, at N = 10^6
+* **numba** (the model): the kernels of :mod:`beachsim.beach`, at N = 10^6
   (quick: 10^5), 1 and 2 threads, collisional only and with the friction10
   law (the paper's unified flow); transport and pairing+abrasion timed
   separately, best of several steps after a warm-up (compilation excluded);
@@ -43,7 +43,7 @@ def _scene(n, friction, n_cells=200, threads=1, dt=0.01):
 
 
 def _built(cfg):
-    from beachsim.model import Beach
+    from beachsim.beach import Beach
 
     b = Beach(cfg)
     ctx, procs, state = b._build()
@@ -82,7 +82,7 @@ def _time_numba(n, friction, threads, repeat):
 
 def _time_run(n, friction, threads, steps=20):
     """Whole Beach.run per pebble-step: driver, building the initial population, output at start and end."""
-    from beachsim.model import Beach
+    from beachsim.beach import Beach
 
     cfg = _scene(n, friction, threads=threads)
     cfg["time"].update(t_end=steps * cfg["time"]["dt"], output_every=steps)
@@ -117,8 +117,8 @@ def _pure(f, overrides=None, _memo=None):
 
 
 def _time_python(n, friction, steps=2):
-    from beachsim.model.abrasion import _pair_and_abrade, bucket_by_cell
-    from beachsim.model.transport import _transport_kernel
+    from beachsim.beach.processes.abrasion import _pair_and_abrade, bucket_by_cell
+    from beachsim.beach.processes.transport import _transport_kernel
 
     ctx, procs, state = _built(_scene(n, friction, n_cells=10))
     T, A = procs["transport"], procs["abrasion"]
@@ -146,9 +146,9 @@ def _time_python(n, friction, steps=2):
 
 # ---------------------------------------------------------------- numpy-vectorised
 def _numpy_kernels():
-    from beachsim import unified
-    from beachsim.model.state import pebble_volume
-    from beachsim.model.transport import drift_velocity
+    from beachsim.box import unified
+    from beachsim.beach.engine.state import pebble_volume
+    from beachsim.beach.processes.transport import drift_velocity
 
     def sort3_arrays(a, b, c):
         s = np.sort(np.stack([a, b, c]), axis=0)
@@ -203,7 +203,7 @@ def _time_numpy(n, friction, steps=3):
 _PROBE = """
 import time, json, sys
 t0 = time.perf_counter()
-from beachsim.model import Beach
+from beachsim.beach import Beach
 t1 = time.perf_counter()
 cfg = {"initial": {"count": 500}, "processes": ["transport", "abrasion", "friction", "supply", "export"],
        "time": {"dt": 0.01, "t_end": 0.02}, "output": {"snapshot_times": [0.0]}}
@@ -212,7 +212,7 @@ t2 = time.perf_counter()
 Beach(cfg).run()
 t3 = time.perf_counter()
 Beach(dict(cfg, processes=["transport", "export"])).run()  # the compaction kernel (no abrasion step)
-from beachsim.model import abrasion, diagnostics, state, transport
+from beachsim.beach import abrasion, diagnostics, state, transport
 kernels = {"transport._transport_kernel": transport._transport_kernel,
            "transport.export_seaward": transport.export_seaward,
            "abrasion.bucket_by_cell": abrasion.bucket_by_cell, "abrasion._pair_and_abrade": abrasion._pair_and_abrade,
@@ -291,7 +291,7 @@ def run(quick: bool = False) -> str:
               "meaningful on an otherwise idle machine (both cores)."]
     cold, warm = comp
     lines += ["", "Compile time (fresh process, a 500-pebble run with every process and snapshots):", "",
-              "| numba cache | import beachsim.model, s | first run, s | second run, s |", "|---|---|---|---|",
+              "| numba cache | import beachsim.beach, s | first run, s | second run, s |", "|---|---|---|---|",
               f"| empty (compiles) | {cold['import']:.2f} | {cold['first_run']:.2f} | {cold['second_run']:.3f} |",
               f"| filled (loads) | {warm['import']:.2f} | {warm['first_run']:.2f} | {warm['second_run']:.3f} |",
               "", "Compiled specialisations per model kernel after that run (the scalar kernels they call, e.g. "

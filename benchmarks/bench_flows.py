@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from beachsim import flows
-from beachsim.integrate import StepTooLargeError
+from beachsim.box import flows
+from beachsim.box.integrate import StepTooLargeError
 
 FIG = Path(__file__).resolve().parent.parent / "docs" / "figures" / "work_precision_flows.png"
 

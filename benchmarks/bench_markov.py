@@ -3,10 +3,10 @@
 Compares, in the same run and on the same process (same seed, same
 population, same parameters):
 
-* the compiled loop (:func:`beachsim.markov.simulate`, one ``@njit`` loop over
+* the compiled loop (:func:`beachsim.multibody.process.simulate`, one ``@njit`` loop over
   blocks of uniforms drawn in numpy);
 * a Python loop of the same draws calling the compiled core step
-  ``beachsim.unified.pair_step`` once per update (the cost of leaving numba
+  ``beachsim.box.unified.pair_step`` once per update (the cost of leaving numba
   for every update);
 * the pure-Python process: ``simulate`` itself in a subprocess with
   ``NUMBA_DISABLE_JIT=1`` (every kernel runs as Python), checked to give the
@@ -29,9 +29,11 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from beachsim import flows, markov
-from beachsim.markov_experiments import initial_population
-from beachsim.unified import pair_step
+from beachsim.box import flows
+
+from beachsim import multibody
+from beachsim.multibody.experiments import initial_population
+from beachsim.box.unified import pair_step
 
 ROOT = Path(__file__).resolve().parent.parent
 NU = flows.critical_friction(0.5, 0.8)
@@ -70,11 +72,11 @@ def _python_loop(y0, n_steps, dt, seed):
 
 _PURE = r"""
 import json, sys, time, numpy as np
-from beachsim import markov
+from beachsim import multibody
 a = json.loads(sys.argv[1])
 y0 = np.array(a["y0"])
 t0 = time.perf_counter()
-ds = markov.simulate(y0, n_steps=a["n"], dt=a["dt"], dt_mode="fixed", nu_s=a["nu"][0], nu_r=a["nu"][1],
+ds = multibody.simulate(y0, n_steps=a["n"], dt=a["dt"], dt_mode="fixed", nu_s=a["nu"][0], nu_r=a["nu"][1],
                      seed=a["seed"], record_every=a["n"], sigma=a["sigma"])
 dt = time.perf_counter() - t0
 print(json.dumps({"seconds": dt, "y3": ds["y3"].values[-1].tolist()}))
@@ -91,7 +93,7 @@ def _pure_python(y0, n, dt, seed, sigma=None):
 
 def _cold_compile_seconds():
     code = ("import time; t0=time.perf_counter(); import numpy as np; from beachsim import markov; "
-            "markov.simulate(np.array([[0.3,0.6,10.],[0.4,0.7,9.]]), n_steps=2, dt=1e-3); "
+            "multibody.simulate(np.array([[0.3,0.6,10.],[0.4,0.7,9.]]), n_steps=2, dt=1e-3); "
             "print(time.perf_counter()-t0)")
     with tempfile.TemporaryDirectory() as d:
         env = dict(os.environ, NUMBA_CACHE_DIR=d)
@@ -109,7 +111,7 @@ def _draw_in_numba(gen, n):
 
 
 def _rng_costs(n):
-    from beachsim.markov import _BLOCK
+    from beachsim.multibody.process import _BLOCK
 
     rng = np.random.default_rng(0)
     n = max(_BLOCK, n - n % _BLOCK)
@@ -130,7 +132,7 @@ def run(quick: bool = False) -> str:
     n_pure = 1_000 if quick else 4_000
     rows = []
     # warm-up (compilation) outside the timings
-    markov.simulate(initial_population(8), n_steps=10, dt=1e-6, dt_mode="fixed", sigma=1.0)
+    multibody.simulate(initial_population(8), n_steps=10, dt=1e-6, dt_mode="fixed", sigma=1.0)
     for n_peb in (16, 64, 256):
         y0 = initial_population(n_peb, shape_spread=0.05, seed=0)
         # fixed, tiny dt: nobody vanishes, so every iteration is one pair update
@@ -138,7 +140,7 @@ def run(quick: bool = False) -> str:
         for label, kw in (("uncorrelated", {}), ("sigma 1.0, max_sequential", dict(sigma=1.0)),
                           ("sigma 1.0, nearest_sequential", dict(sigma=1.0, sigma_rule="nearest_sequential")),
                           ("uncorrelated, rk4", dict(scheme="rk4"))):
-            ds, t = _best(lambda: markov.simulate(y0, n_steps=n_steps, dt=dt, dt_mode="fixed", nu_s=NU[0],
+            ds, t = _best(lambda: multibody.simulate(y0, n_steps=n_steps, dt=dt, dt_mode="fixed", nu_s=NU[0],
                                                   nu_r=NU[1], seed=1, record_every=n_steps, **kw))
             assert ds.attrs["n_steps_done"] == n_steps
             rows.append((n_peb, "compiled loop", label, n_steps / t))
@@ -147,7 +149,7 @@ def run(quick: bool = False) -> str:
     # pure Python (numba disabled) against the compiled run of the identical process
     y0 = initial_population(16, shape_spread=0.05, seed=0)
     pure = _pure_python(y0, n_pure, 1e-4, 1)
-    comp = markov.simulate(y0, n_steps=n_pure, dt=1e-4, dt_mode="fixed", nu_s=NU[0], nu_r=NU[1], seed=1,
+    comp = multibody.simulate(y0, n_steps=n_pure, dt=1e-4, dt_mode="fixed", nu_s=NU[0], nu_r=NU[1], seed=1,
                            record_every=n_pure)
     same = bool(np.allclose(pure["y3"], comp["y3"].values[-1], rtol=1e-12, atol=0))
     rows.append((16, "pure Python (NUMBA_DISABLE_JIT=1)", "uncorrelated", n_pure / pure["seconds"]))
@@ -155,7 +157,7 @@ def run(quick: bool = False) -> str:
     ns_np, ns_nb, rng_same = _rng_costs(n_steps)
     cold = _cold_compile_seconds()
 
-    lines = ["## Multi-body Markov process (beachsim.markov)", "",
+    lines = ["## Multi-body Markov process (beachsim.multibody.process)", "",
              "Pair updates per second (one update = one drawn pair advanced by one Euler step, "
              "unless noted; fixed dt small enough that no pebble vanishes; best of 3 after warm-up). "
              "`sigma` rows apply the omission rule after every update.", "",

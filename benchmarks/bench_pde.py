@@ -62,7 +62,7 @@ def run(quick: bool = False) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from beachsim import flows
+    from beachsim.box import flows
     from beachsim.pde import evolve
     from beachsim.pde.compare import FIGURE_2_CASES, compare_with_box, figure_2bc
 
@@ -81,7 +81,7 @@ def run(quick: bool = False) -> str:
     for key, case in FIGURE_2_CASES.items():
         y1, y2, y3 = case["y0"]
         axes = (y1 * y3, y2 * y3, y3)
-        from beachsim.box import abrader_coefficients
+        from beachsim.box.collisional import abrader_coefficients
         b, c = (float(v) for v in abrader_coefficients(*case["z"]))
         # times where 5 % and 2 % of the size are reached
         t5 = float(evolve(axes, b=b, c=c, degree=32, dt_factor=0.01, stop_fraction=0.05).time.values[-1])

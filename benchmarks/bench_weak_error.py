@@ -1,8 +1,8 @@
 """Weak error of distribution statistics against the step and against cost (issue 7, benchmark 2).
 
-Part 1, the multi-body process (``beachsim.markov``). Its ``dt -> 0`` limit is
+Part 1, the multi-body process (``beachsim.multibody.process``). Its ``dt -> 0`` limit is
 deterministic: the random order of the pair updates averages out and every
-pebble is abraded by the mean of the others, :func:`beachsim.accuracy.mean_field_limit`
+pebble is abraded by the mean of the others, :func:`beachsim.multibody.mean_field.mean_field_limit`
 (DOP853, rtol 1e-10). The weak error of a statistic ``f`` of the population is
 ``E[f(process at T)] - f(limit at T)``, estimated over seeds with its standard
 error; statistics are the means of ``y1``, ``y2`` and of the length ``2 u3``
@@ -13,7 +13,7 @@ limit's. The process is run to population time ``T`` in up to four calls of
 process is Markov in its pebbles, so the law is unchanged), stopping within
 one step of ``T``; each run is compared with the limit at the time it reached.
 
-Part 2, the beach model (``beachsim.model``): the same statistics per run
+Part 2, the beach model (``beachsim.beach``): the same statistics per run
 against the step and the splitting scheme (Lie, Strang) on small versions of
 the shipped scenes, the reference being the same scene at a much smaller step
 (the model's ``dt -> 0`` limit has no closed form: transport is a diffusion).
@@ -30,8 +30,16 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import wasserstein_distance
 
-from beachsim import accuracy, flows, markov
-from beachsim.markov_experiments import initial_population
+from beachsim.config import accuracy
+from beachsim.multibody import mean_field
+from beachsim.scenes import measure
+from beachsim.beach.schema import beach_time_step
+from beachsim.paper import runners
+
+from beachsim.box import flows
+
+from beachsim import multibody
+from beachsim.multibody.experiments import initial_population
 
 ROOT = Path(__file__).resolve().parent.parent
 FIG_DIR = ROOT / "docs" / "figures"
@@ -87,8 +95,8 @@ def process_at(y0, t_target: float, *, dt: float, seed, max_calls: int = 4, **kw
         if est < 0.5:
             break
         n_steps = max(1, int(round(est * (0.9 if call == 0 else 1.0))))
-        ds = markov.simulate(y, n_steps=n_steps, dt=dt, seed=child, record_every=n_steps, **kw)
-        alive = ds["left_reason"].values == markov.IN_PROCESS
+        ds = multibody.simulate(y, n_steps=n_steps, dt=dt, seed=child, record_every=n_steps, **kw)
+        alive = ds["left_reason"].values == multibody.IN_PROCESS
         t += float(ds["time"].values[-1])
         updates += int(ds.attrs["n_steps_done"])
         yy = np.column_stack([ds["final_y1"].values, ds["final_y2"].values, ds["final_y3"].values])
@@ -110,7 +118,7 @@ def weak_errors(samples, refs) -> dict:
     ``samples`` and ``refs`` are lists of ``(N, 3)`` half-axis arrays (NaN rows
     = not in the process), run ``k`` paired with reference ``k``.
     """
-    d = np.array([[accuracy.population_statistics(a)[s] - accuracy.population_statistics(b)[s] for s in STATS]
+    d = np.array([[mean_field.population_statistics(a)[s] - mean_field.population_statistics(b)[s] for s in STATS]
                   for a, b in zip(samples, refs)], dtype=float)
     m = len(samples)
     out = {}
@@ -137,7 +145,7 @@ def markov_weak_error(case: MarkovCase, t_target: float, dt: float, seeds, **kw)
         wall += time.perf_counter() - t0
     ts = np.array([r[1] for r in runs])
     order = np.argsort(ts)
-    ref = accuracy.mean_field_limit(case.y0, ts[order], **case.mf)
+    ref = mean_field.mean_field_limit(case.y0, ts[order], **case.mf)
     refs = [None] * len(runs)
     for i, k in enumerate(order):
         refs[k] = ref["u"][i]
@@ -174,16 +182,16 @@ def _markov_part(quick: bool, plt) -> tuple[list[str], dict]:
     # warm-up: compile the process and the mean-field kernels outside the timings
     for scheme in ("euler", "rk4"):
         process_at(cases[0].y0, 0.01, dt=1e-3, seed=0, scheme=scheme, **cases[0].kw)
-    accuracy.mean_field_limit(cases[0].y0, [0.01], **cases[0].mf)
+    mean_field.mean_field_limit(cases[0].y0, [0.01], **cases[0].mf)
     results = {}
     lines = []
     panels = [(c, T) for c in cases for T in c.horizons]
     fig, axes = plt.subplots(3, len(panels), figsize=(4.2 * len(panels), 10.5))
     colors = {"euler": "C0", "rk4": "C3"}
     for col, (case, T) in enumerate(panels):
-        lim = accuracy.mean_field_limit(case.y0, [T], **case.mf)
+        lim = mean_field.mean_field_limit(case.y0, [T], **case.mf)
         n_lim = int(lim["alive"][0].sum())
-        len_lim = accuracy.population_statistics(lim["u"][0])["mean_length"]
+        len_lim = mean_field.population_statistics(lim["u"][0])["mean_length"]
         head = (f"**{case.name}, population time T = {T}** (limit: {n_lim} of {len(case.y0)} pebbles still in "
                 f"the process at T, mean length {len_lim:.2f} mm; {len(seeds)} seeds)")
         lines += [head, "", "| scheme | relative dt | weak err mean y1 | mean y2 | mean length (mm) | pebbles | "
@@ -263,11 +271,11 @@ def _markov_part(quick: bool, plt) -> tuple[list[str], dict]:
 
 # --------------------------------------------------------------------------- beach model
 BEACH_SCENES = ("combined", "pure_abrasion", "pure_transport", "shape_grading", "supply_and_export")
-BEACH_STATS = accuracy.BEACH_STATS
-beach_scene = accuracy.shipped_beach_scene
-beach_sample = accuracy.beach_final_pebbles
-beach_statistics = accuracy.beach_statistics
-beach_weak_errors = accuracy.paired_weak_errors
+BEACH_STATS = measure.BEACH_STATS
+beach_scene = measure.shipped_beach_scene
+beach_sample = measure.beach_final_pebbles
+beach_statistics = measure.beach_statistics
+beach_weak_errors = measure.paired_weak_errors
 
 
 def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
@@ -383,13 +391,13 @@ def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
 def _flow_scene_errors(name: str, overrides) -> tuple[float, float, float]:
     """Max over a flow scene's trajectories of |end (y1, y2)| and relative |end time| errors against DOP853
     at rtol 1e-13, and the wall time (s) of the run with ``overrides``."""
-    from beachsim import scenarios
+    from beachsim import scenes
 
     def ends(ovs):
         t0 = time.perf_counter()
-        ds = scenarios.run_experiment(scenarios.load_scene(name, overrides=ovs))
+        ds = runners.run_experiment(scenes.load_scene(name, overrides=ovs))
         wall = time.perf_counter() - t0
-        runs = scenarios.unpack_runs(ds)
+        runs = runners.unpack_runs(ds)
         return {k: (float(r["y1"][-1]), float(r["y2"][-1]), float(r["time"][-1])) for k, r in runs.items()}, wall
 
     ref, _ = ends(['experiment.rtol=1e-13'])
@@ -400,18 +408,18 @@ def _flow_scene_errors(name: str, overrides) -> tuple[float, float, float]:
 
 
 def _levels_part(quick: bool) -> tuple[list[str], dict]:
-    from beachsim import scenarios
+    from beachsim import scenes
 
     res = {}
     lines = ["### Each accuracy level on the shipped scenes", "",
-             "Every level's settings (`beachsim.accuracy.LEVELS`) replace the scene's own numerical keys. "
+             "Every level's settings (`beachsim.config.accuracy.LEVELS`) replace the scene's own numerical keys. "
              "Flow scenes: max over the scene's trajectories of the error of the end state (y1, y2) and of the "
              "relative error of the end time against DOP853 at rtol 1e-13. Sigma sweep: the convergence measure "
              "at tau = 0.3 (mean over the scene's 4 seeds) for three of its sigmas. Beach scenes: weak error "
              "(paired seeds) of the level against Strang + RK4 at half the reference level's step, on a "
              "fraction of the scene's pebbles; wall time per run at that fraction, and extrapolated to the "
              "full scene (cost is linear in the pebble count).", ""]
-    flow_scenes = [n for n in scenarios.shipped_scenes() if n in ("paper_friction_attractor", "paper_friction_saddle",
+    flow_scenes = [n for n in scenes.shipped_scenes() if n in ("paper_friction_attractor", "paper_friction_saddle",
                                                                   "paper_steady_state_loops")]
     lines += ["| flow scene | level | method, rtol | end-state error | end-time error | wall s |",
               "|---|---|---|---|---|---|"]
@@ -432,10 +440,10 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
               "sigmas) |", "|---|---|---|---|---|---|---|"]
     for lv in accuracy.LEVEL_NAMES:
         dt = accuracy.resolve(lv, "sigma_sweep")["sweep.dt"]
-        sc = scenarios.load_scene("paper_sigma_sweep", overrides=[f"sweep.dt={dt}", f"sweep.sigmas={sigmas}",
+        sc = scenes.load_scene("paper_sigma_sweep", overrides=[f"sweep.dt={dt}", f"sweep.sigmas={sigmas}",
                                                                   f"sweep.n_seeds={n_seeds}"])
         t0 = time.perf_counter()
-        ds = scenarios.run_experiment(sc)
+        ds = runners.run_experiment(sc)
         wall = time.perf_counter() - t0
         m = ds["metric"].mean("seed").values
         res[("paper_sigma_sweep", lv)] = (m, wall)
@@ -443,12 +451,12 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
     # the dt -> 0 limit of the measure without omission: the mean field of the same populations
     ns, nr = flows.critical_friction(0.5, 0.8)
     t0 = time.perf_counter()
-    lim = [accuracy.mean_field_convergence_metric(initial_population(64, seed=sd), nu_s=ns, nu_r=nr)
+    lim = [mean_field.mean_field_convergence_metric(initial_population(64, seed=sd), nu_s=ns, nu_r=nr)
            for sd in range(n_seeds)]
     wall = time.perf_counter() - t0
     mm = [d["metric"] for d in lim]
     res[("paper_sigma_sweep", "mean_field")] = mm
-    lines.append(f"| paper_sigma_sweep | dt -> 0 (mean-field limit, `accuracy.mean_field_convergence_metric`) | 0 | "
+    lines.append(f"| paper_sigma_sweep | dt -> 0 (mean-field limit, `mean_field.mean_field_convergence_metric`) | 0 | "
                  f"{np.mean(mm):.3f} ({min(mm):.3f}-{max(mm):.3f}; {np.mean([d['n_reached'] for d in lim]):.0f} of "
                  f"64 reach tau) | - | - | {wall:.1f} |")
     lines.append("")
@@ -465,11 +473,11 @@ def _levels_part(quick: bool) -> tuple[list[str], dict]:
               "W1 x (m) | wall s / run | full scene, s (extrapolated) |", "|---" * 10 + "|"]
     for name in scenes:
         refs = [beach_sample(beach_scene(name, scale=scale, seed=sd, settings=ref_settings))[0] for sd in seeds]
-        raw0 = scenarios.read_toml(scenarios.resolve_scene(name))
+        raw0 = scenes.read_toml(scenes.resolve_scene(name))
         for lv in accuracy.LEVEL_NAMES:
             # what `accuracy = lv` gives this scene (its own numerical keys removed)
             st_ = {k: v for k, v in accuracy.resolve(lv, "beach", **{
-                "time.dt": accuracy.beach_time_step(lv, raw0)}).items() if "." in k}
+                "time.dt": beach_time_step(lv, raw0)}).items() if "." in k}
             smps, wall = [], 0.0
             for sd in seeds:
                 smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings=st_))
@@ -511,7 +519,7 @@ def substep_safety(max_rels=(0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.999)) -> tuple[st
     or far into its life, all in sub-steps) per pair and friction; a result with a half-axis <= 0 or
     not finite is an overshoot the sub-stepping should have prevented.
     """
-    from beachsim.unified import pair_step_substepped
+    from beachsim.box.unified import pair_step_substepped
 
     boxes, frictions = _stiff_pairs()
     res = {}

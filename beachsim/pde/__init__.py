@@ -3,7 +3,7 @@
 ``evolve`` moves a convex body inward along its normal with Bloore's speed
 ``v = 1 + 2 b H + c K`` (plus, optionally, the semi-local frictional speed of
 eq friction10 / friction_multi with a finite exponent ``n``) and reads out
-its box ``u1 <= u2 <= u3`` in the layout of :mod:`beachsim.flows`;
+its box ``u1 <= u2 <= u3`` in the layout of :mod:`beachsim.box.flows`;
 ``compare.compare_with_box`` runs the box equations on the same pebble and
 ``compare.figure_2bc`` redraws the paper's Figure 2b/2c. See ``docs/pde.md``.
 

@@ -1,7 +1,7 @@
 """The PDE against the box equations on the same pebble, and the paper's Figure 2b/2c.
 
 :func:`compare_with_box` runs :func:`beachsim.pde.evolve` and the
-steady-state box flow :func:`beachsim.flows.steady_state` (eq steady /
+steady-state box flow :func:`beachsim.box.flows.steady_state` (eq steady /
 yf_stat, the abrader frozen, so the Bloore coefficients are constant as in
 the PDE) from the same initial ellipsoid and returns both trajectories on
 the PDE's output times with their differences. :func:`figure_2bc` overlays
@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from beachsim._validate import check_box, check_positive
-from beachsim.box import abrader_coefficients
-from beachsim.flows import steady_state
+from beachsim.config.values import check_box, check_positive
+from beachsim.box.collisional import abrader_coefficients
+from beachsim.box.flows import steady_state
 from beachsim.pde.evolve import evolve
 
 __all__ = ["compare_with_box", "figure_2bc", "abrader_for", "FIGURE_2_CASES"]
@@ -151,7 +151,7 @@ def compare_with_box(semi_axes, *, z=None, b: float | None = None, c: float | No
     dy3 = ds["d_y3"].values[ok] / box_on_t["y3"].values[ok]
     box_y1 = box["y1"].values
     attrs = {
-        "comparison": "beachsim.pde.evolve vs beachsim.flows.steady_state",
+        "comparison": "beachsim.pde.evolve vs beachsim.box.flows.steady_state",
         "b": float(b), "c": float(c), "z1": float(z[0]), "z2": float(z[1]), "z3": float(z[2]),
         "nu_s": float(nu_s), "nu_r": float(nu_r), "law": law or "none",
         "max_abs_d_y1": float(np.max(np.abs(ds["d_y1"].values[ok]))),

@@ -7,7 +7,7 @@ A convex body moves inward along its normal with speed
 (:mod:`beachsim.pde.support`) or radial-function
 (:mod:`beachsim.pde.radial`) representation with IMEX ARS(2,2,2) steps
 (:mod:`beachsim.pde.stepping`). The output Dataset has the layout of the
-box-equation trajectories of :mod:`beachsim.flows`, so the two overlay.
+box-equation trajectories of :mod:`beachsim.box.flows`, so the two overlay.
 """
 from __future__ import annotations
 
@@ -17,9 +17,9 @@ import numpy as np
 import xarray as xr
 
 from beachsim import __version__
-from beachsim._validate import check_choice, check_in_range, check_positive
-from beachsim.flows import VAR_ATTRS as _BOX_VAR_ATTRS
-from beachsim.friction import FRICTION_LAWS, law_code
+from beachsim.config.values import check_choice, check_in_range, check_positive
+from beachsim.box.flows import VAR_ATTRS as _BOX_VAR_ATTRS
+from beachsim.box.friction import FRICTION_LAWS, law_code
 from beachsim.pde.radial import RadialRep
 from beachsim.pde.sphere_grid import SphereGrid
 from beachsim.pde.status import ST_NONCONVEX, ST_OK
@@ -137,7 +137,7 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
     -------
     xarray.Dataset
         Over ``time``: ``u1 <= u2 <= u3`` (mm), ``y1, y2, y3`` as in
-        :func:`beachsim.flows.steady_state`, and ``volume``, ``area``,
+        :func:`beachsim.box.flows.steady_state`, and ``volume``, ``area``,
         ``min_radius``, ``tail_energy``, ``dt``, ``n_steps``,
         ``centroid_offset``; attributes hold every parameter and ``status``
         ("stop_fraction", "t_end", or with ``on_failure="stop"``

@@ -10,14 +10,14 @@ point from the centroid and on its global extremes, through
   (the printed ``nu_r r1 (r1 - r2) / r1 (1 - r2^n)``, simplified).
 
 ``nu_s, nu_r`` are in mm per unit time, ``f`` likewise. These are the PDE's
-laws. :mod:`beachsim.friction` holds their ``n -> infinity`` *box limits*:
+laws. :mod:`beachsim.box.friction` holds their ``n -> infinity`` *box limits*:
 evaluated at the vertices of an ellipsoid (``R = u_i``, ``R_min = u1``,
 ``R_max = u3``) the speeds above tend to the box speeds there, e.g. for
 friction10 ``(nu_s + nu_r) y1``, ``nu_r y2`` and ``0`` on the three axes,
 with corrections ``O(y1^n)``, ``O((y1/y2)^n)``, ``O(y2^n)``
 (``tests/test_pde_friction.py`` checks this limit against
-``beachsim.friction.friction_rates_u``). One small function per law; the
-integer law codes are those of ``beachsim.friction.FRICTION_LAWS``.
+``beachsim.box.friction.friction_rates_u``). One small function per law; the
+integer law codes are those of ``beachsim.box.friction.FRICTION_LAWS``.
 """
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ surface moving inward along its normal with speed ``V`` has
 ``dr/dt = -V W / r`` (the ray from the centroid meets the normal at the
 angle whose cosine is ``r / W``). Here
 ``V = 1 + 2 b H + c K + f(R, R_min, R_max)``: Bloore's speed through
-:func:`beachsim.box.bloore_speed` plus a friction law of
+:func:`beachsim.box.collisional.bloore_speed` plus a friction law of
 :mod:`beachsim.pde.laws`, with ``R = |x - centroid|``.
 
 Sliding friction flattens faces; a flat face ``r = d / cos(angle)`` is
@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from beachsim.box import bloore_speed
+from beachsim.box.collisional import bloore_speed
 from beachsim.pde.laws import friction_speed
 from beachsim.pde.points import distance_extrema, radial_from_support, radial_support, recentre_radial
 from beachsim.pde.sphere_grid import SphereGrid

@@ -22,7 +22,7 @@ import warnings
 
 import numpy as np
 
-from beachsim import flows
+from beachsim.box import flows
 from beachsim.pde.compare import FIGURE_2_CASES, compare_with_box
 from beachsim.pde.evolve import evolve
 from beachsim.pde.sphere_grid import SphereGrid

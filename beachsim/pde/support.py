@@ -10,7 +10,7 @@ of curvature at the point with outer normal ``n`` are the eigenvalues of
 A surface moving inward along the normal with speed ``v`` has
 ``dh/dt = -v(n)``; here ``v`` is Bloore's speed ``1 + 2 b H + c K`` with
 ``H = (1/R1 + 1/R2) / 2`` and ``K = 1 / (R1 R2)``, evaluated by
-:func:`beachsim.box.bloore_speed`. The box half-axes are read out exactly as
+:func:`beachsim.box.collisional.bloore_speed`. The box half-axes are read out exactly as
 ``u_i = (h(e_i) + h(-e_i)) / 2``, the volume as ``(1/3) int h R1 R2 dOmega``.
 Degree 1 of ``h`` is a translation (``W`` ignores it) and is kept at zero:
 the body stays centred on its Steiner point.
@@ -26,7 +26,7 @@ import math
 import numba
 import numpy as np
 
-from beachsim.box import bloore_speed
+from beachsim.box.collisional import bloore_speed
 from beachsim.pde.points import sh_eval
 from beachsim.pde.sphere_grid import SphereGrid
 from beachsim.pde.status import RhsInfo, ST_NONCONVEX, ST_OK

@@ -189,7 +189,7 @@ def snapshot_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
 
     The ragged snapshot arrays (``snapshot_count`` over ``snapshot``,
     ``pebble_*`` over ``obs``) are pivoted by the model's own
-    :func:`beachsim.model.trajectories.trajectories`.
+    :func:`beachsim.beach.trajectories.trajectories`.
 
     Returns
     -------
@@ -197,7 +197,7 @@ def snapshot_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     ids : (n_pebbles,) array of the pebble ids seen in any snapshot, sorted
     y1, y2 : (n_snap, n_pebbles) arrays, NaN where a pebble is absent
     """
-    from beachsim.model.trajectories import trajectories
+    from beachsim.beach.trajectories import trajectories
 
     require(ds, ["snapshot_time", "snapshot_count", "pebble_id", "pebble_u1", "pebble_u2", "pebble_u3"],
             "shape_trajectories (per-pebble snapshots: set output.snapshot_times in the scene)")
@@ -242,13 +242,13 @@ def scene_fixed_points(ds: xr.Dataset) -> list[tuple[float, float, str]]:
     """Fixed points of the self-dual frictional flow for the friction stored in the file.
 
     Looks for ``law``, ``nu_s``, ``nu_r`` in the scene configuration held in
-    the global attributes (see :func:`beachsim.scenarios.config_from_attrs`)
+    the global attributes (see :func:`beachsim.scenes.config_from_attrs`)
     and returns :func:`~beachsim.plots.zingg.self_dual_fixed_points`; empty
     when the scene has no friction (the sphere S, drawn on every Zingg plot,
     is then the only homothetic solution).
     """
     from beachsim.plots.zingg import self_dual_fixed_points
-    from beachsim.scenarios import friction_of
+    from beachsim.scenes import friction_of
 
     fr = friction_of(ds.attrs)
     if fr is None:

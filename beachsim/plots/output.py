@@ -51,7 +51,7 @@ def figures_for(ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
         if beach.has_snapshots(ds):
             figs["trajectories"] = beach.shape_trajectories(ds)
     elif kind in ("steady_state", "self_dual"):
-        from beachsim.scenarios import unpack_runs
+        from beachsim.paper.runners import unpack_runs
 
         runs = unpack_runs(ds)
         if kind == "steady_state":
@@ -74,7 +74,7 @@ def figures_for(ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
 
 
 def flow_trajectory(ds: xr.Dataset) -> Figure:
-    """One deterministic trajectory (a :mod:`beachsim.flows` Dataset) in the Zingg plane."""
+    """One deterministic trajectory (a :mod:`beachsim.box.flows` Dataset) in the Zingg plane."""
     from beachsim.plots.beach import scene_fixed_points
 
     fig = Figure(figsize=(5.5, 5.5), layout="constrained")

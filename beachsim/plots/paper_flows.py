@@ -1,7 +1,7 @@
 """The paper's deterministic-flow figures: Fig. 1, 2a, 3 and 5, computed from the core.
 
-Every curve comes from :mod:`beachsim.flows` / :mod:`beachsim.analysis` (or
-the component kernels of :mod:`beachsim.box`); this module only evaluates and
+Every curve comes from :mod:`beachsim.box.flows` / :mod:`beachsim.box.analysis` (or
+the component kernels of :mod:`beachsim.box.collisional`); this module only evaluates and
 draws. Each ``fig*`` function returns a :class:`matplotlib.figure.Figure`
 (built without pyplot, so no global state and no backend is touched) whose
 title holds the parameters; writing files is the caller's business.
@@ -18,13 +18,13 @@ import scipy.integrate
 import xarray as xr
 from matplotlib.figure import Figure
 
-from beachsim import flows
-from beachsim.analysis import (
+from beachsim.box import flows
+from beachsim.box.analysis import (
     bracketing_collisional, bracketing_friction, component_slopes, friction_slopes, loitering_sizes,
     self_dual_field, self_dual_field_kernel, self_dual_jacobian, self_dual_slope,
 )
-from beachsim.box import components
-from beachsim.friction import law_code
+from beachsim.box.collisional import components
+from beachsim.box.friction import law_code
 from beachsim.plots.zingg import draw_zingg_frame, mark_fixed_points, self_dual_fixed_points, triangle_grid
 
 #: the paper's Fig. 2 initial pebbles and spherical abraders (y1, y2, y3) / (z1, z2, z3)
@@ -152,7 +152,7 @@ def fig2a_steady_state(runs: Mapping[str, xr.Dataset] | None = None) -> Figure:
     Parameters
     ----------
     runs : mapping name -> Dataset, optional
-        Outputs of :func:`beachsim.flows.steady_state`; default
+        Outputs of :func:`beachsim.box.flows.steady_state`; default
         :func:`steady_state_runs` (the paper's two pebbles).
     """
     runs = steady_state_runs() if runs is None else runs
@@ -188,12 +188,12 @@ def friction_runs(law: str = "friction10", target=(0.5, 0.8), *, starts: Sequenc
                   y3: float = 10.0, method: str = "DOP853") -> tuple[dict[str, xr.Dataset], float, float]:
     """Self-dual frictional trajectories (eq yf_self) with the fixed point put at ``target``.
 
-    The friction coefficients come from :func:`beachsim.flows.critical_friction`.
+    The friction coefficients come from :func:`beachsim.box.flows.critical_friction`.
 
     Returns
     -------
     runs, nu_s, nu_r
-        ``runs`` maps ``"start_k"`` to the :func:`beachsim.flows.self_dual` output.
+        ``runs`` maps ``"start_k"`` to the :func:`beachsim.box.flows.self_dual` output.
     """
     nu_s, nu_r = flows.critical_friction(target[0], target[1], law)
     runs = {f"start_{k}": flows.self_dual((a, b, y3), nu_s=nu_s, nu_r=nu_r, law=law, method=method)
@@ -239,7 +239,7 @@ def fig5_friction(law: str = "friction10", target=(0.5, 0.8), *, runs: Mapping[s
     """Fig. 5: the self-dual flow with friction and its nontrivial fixed point at ``target``.
 
     Streamlines of the size-free field ``G`` (same paths as the real-time flow,
-    ``dy/dt = G / y3``), trajectories of :func:`beachsim.flows.self_dual`, the
+    ``dy/dt = G / y3``), trajectories of :func:`beachsim.box.flows.self_dual`, the
     fixed point(s) found by :func:`~beachsim.plots.zingg.self_dual_fixed_points`
     with their type and, for a saddle, its separatrices. With ``friction10``
     the point is a stable node (Fig. 5a), with ``friction_multi`` a saddle

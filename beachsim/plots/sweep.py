@@ -10,11 +10,11 @@ def sigma_sweep_figure(ds: xr.Dataset) -> Figure:
     """Median and min-max over seeds of the convergence measure against sigma, with survivors.
 
     ``ds`` is the Dataset over ``(sigma, seed)`` written by the
-    ``sigma_sweep`` experiment (:func:`beachsim.markov_experiments.sigma_sweep`);
+    ``sigma_sweep`` experiment (:func:`beachsim.multibody.experiments.sigma_sweep`);
     ``sigma = inf`` (no omission) is drawn at the right end. The dashed line
     is the same measure for the deterministic self-dual flow.
     """
-    from beachsim.markov_plots import plot_sweep
+    from beachsim.plots.multibody import plot_sweep
 
     fig = Figure(figsize=(7, 4.6), layout="constrained")
     ax = fig.subplots()

@@ -22,9 +22,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize
 
-from beachsim._validate import check_choice, check_positive
-from beachsim.analysis import classify_fixed_point, self_dual_field_kernel
-from beachsim.friction import FRICTION_LAWS, law_code
+from beachsim.config.values import check_choice, check_positive
+from beachsim.box.analysis import classify_fixed_point, self_dual_field_kernel
+from beachsim.box.friction import FRICTION_LAWS, law_code
 
 ZINGG_THRESHOLD = 2.0 / 3.0
 #: label positions of the four classes (inside the triangle)
@@ -83,7 +83,7 @@ def self_dual_fixed_points(nu_s: float, nu_r: float, law: str = "friction10", *,
     Solves ``G(y1, y2) = 0`` with a hybrid Powell root finder started from an
     ``n_starts x n_starts`` grid inside the triangle and keeps the distinct
     roots in the open triangle. The field is the core kernel
-    :func:`beachsim.analysis.self_dual_field_kernel`; no rate is re-typed here.
+    :func:`beachsim.box.analysis.self_dual_field_kernel`; no rate is re-typed here.
 
     Parameters
     ----------
@@ -94,7 +94,7 @@ def self_dual_fixed_points(nu_s: float, nu_r: float, law: str = "friction10", *,
     Returns
     -------
     list of (y1, y2, type)
-        ``type`` from :func:`beachsim.analysis.classify_fixed_point`. Empty for
+        ``type`` from :func:`beachsim.box.analysis.classify_fixed_point`. Empty for
         the purely collisional flow, whose only homothetic solution is the
         sphere S on the boundary (section 3).
     """

@@ -1,0 +1,1 @@
+"""beachsim.beach.engine."""

@@ -1,0 +1,236 @@
+"""Statistics of the pebble state accumulated in compiled code at output times, and their metadata.
+
+:class:`Grid` holds the output coordinates (cell centres and bounds, length
+bins, shape bins, Zingg classes, optional lon/lat); :data:`META` the CF
+metadata of every output variable (the netCDF writer and the in-memory
+dataset both build from it); :class:`Diagnostics` turns the state into one
+record of plain numpy arrays through :func:`_accumulate` (one pass over the
+pebbles, no xarray).
+
+Zingg classes use ``I/L = u2/u3 = y2`` and ``S/I = u1/u2 = y1/y2`` with the
+2/3 thresholds: disc (I/L >= 2/3, S/I < 2/3), equant (both >= 2/3), blade
+(both < 2/3), rod (I/L < 2/3, S/I >= 2/3).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, PebbleState, pebble_volume
+
+ZINGG_CLASSES = ("disc", "equant", "blade", "rod")
+EARTH_RADIUS = 6371008.8  # m, IUGG mean radius (spherical Earth for the transect geolocation)
+
+_T = ("time",)
+_TX = ("time", "x")
+
+#: output variable -> (dims, dtype, attributes, diagnostic that enables it or None for always)
+META = {
+    "count": (_TX, "i4", {"long_name": "number of pebbles in the cell", "units": "1"}, "count"),
+    "volume": (_TX, "f8", {"long_name": "pebble volume in the cell (inscribed ellipsoids)", "units": "mm3"},
+               "volume"),
+    "sand_volume": (_TX, "f8", {"long_name": "sand made in the cell since t = 0 (abraded volume plus pebbles "
+                                "ground to sand)", "units": "mm3"}, "sand_volume"),
+    "mean_length": (_TX, "f8", {"long_name": "mean pebble length 2 u3 in the cell", "units": "mm"},
+                    "mean_length"),
+    "mean_y1": (_TX, "f8", {"long_name": "mean box ratio y1 = u1/u3 in the cell", "units": "1"}, "mean_y1"),
+    "mean_y2": (_TX, "f8", {"long_name": "mean box ratio y2 = u2/u3 in the cell", "units": "1"}, "mean_y2"),
+    "size_distribution": (_TX + ("length_bin",), "i4",
+                          {"long_name": "number of pebbles by length bin (lengths outside the bins are counted "
+                           "in the first or last bin)", "units": "1"}, "size_distribution"),
+    "shape_distribution": (_TX + ("y1_bin", "y2_bin"), "i4",
+                           {"long_name": "number of pebbles by (y1, y2) bin", "units": "1"}, "shape_distribution"),
+    "zingg_fraction": (_TX + ("zingg_class",), "f8",
+                       {"long_name": "fraction of the cell's pebbles in each Zingg class (2/3 thresholds on "
+                        "I/L = y2 and S/I = y1/y2)", "units": "1"}, "zingg_fractions"),
+    "total_count": (_T, "i8", {"long_name": "number of pebbles in the domain", "units": "1"}, None),
+    "total_volume": (_T, "f8", {"long_name": "pebble volume in the domain", "units": "mm3"}, None),
+    "total_sand_volume": (_T, "f8", {"long_name": "sand volume made in the domain since t = 0", "units": "mm3"},
+                          None),
+    "sand_count": (_T, "i8", {"long_name": "pebbles ground to sand since t = 0", "units": "1"}, None),
+    "supplied_volume": (_T, "f8", {"long_name": "pebble volume supplied since t = 0", "units": "mm3"}, None),
+    "supplied_count": (_T, "i8", {"long_name": "pebbles supplied since t = 0", "units": "1"}, None),
+    "exported_volume": (_T, "f8", {"long_name": "pebble volume exported offshore since t = 0", "units": "mm3"},
+                        None),
+    "exported_count": (_T, "i8", {"long_name": "pebbles exported offshore since t = 0", "units": "1"}, None),
+    "volume_balance": (_T, "f8", {"long_name": "pebble + sand + exported - initial - supplied volume "
+                                  "(zero up to round-off)", "units": "mm3"}, None),
+}
+
+#: per-pebble snapshot variables (CF contiguous ragged array over ``obs``)
+SNAPSHOT_META = {
+    "pebble_id": ("i8", {"long_name": "pebble id", "units": "1"}),
+    "pebble_x": ("f8", {"long_name": "cross-shore position", "units": "m"}),
+    "pebble_u1": ("f8", {"long_name": "smallest half-axis", "units": "mm"}),
+    "pebble_u2": ("f8", {"long_name": "middle half-axis", "units": "mm"}),
+    "pebble_u3": ("f8", {"long_name": "largest half-axis", "units": "mm"}),
+    "pebble_tau": ("f8", {"long_name": "shape time: integral of dt / u3 over the pebble's abrasion",
+                          "units": "mm-1"}),
+    "pebble_t_entry": ("f8", {"long_name": "model time the pebble entered", "units": "1"}),
+}
+
+TIME_ATTRS = {"long_name": "model time (the unit in which the Eikonal abrasion speed is 1 mm per unit "
+              "when abrasion.rate = 1)", "units": "1", "axis": "T"}
+
+
+
+#: diagnostics a scene may ask for in ``output.diagnostics`` (each enables the META entries naming it)
+DIAGNOSTICS = tuple(dict.fromkeys(m[3] for m in META.values() if m[3] is not None))
+#: per-pebble variables of the state the snapshots read (processes may skip others nobody reads)
+SNAPSHOT_READS = frozenset({"pid", "x", "u1", "u2", "u3", "tau", "t_entry"})
+
+@numba.njit(cache=True)
+def zingg_class(u1, u2, u3):
+    """Zingg class index (0 disc, 1 equant, 2 blade, 3 rod) of a sorted box."""
+    third2 = 2.0 / 3.0
+    flat = u1 / u2 < third2
+    if u2 / u3 >= third2:
+        return 0 if flat else 1
+    return 2 if flat else 3
+
+
+@numba.njit(cache=True)
+def _bin(v, lo, inv_w, n):
+    k = int(math.floor((v - lo) * inv_w))
+    return 0 if k < 0 else (n - 1 if k >= n else k)
+
+
+@numba.njit(cache=True)
+def _accumulate(F, status, cell, n, ln_lmin, inv_dln, want_size, want_shape,
+                count, volume, s_len, s_y1, s_y2, size_hist, shape_hist, zingg):
+    """One pass over the active pebbles filling the per-cell sums and histograms (zeroed by the caller)."""
+    n_lb = size_hist.shape[1]
+    n_sb = shape_hist.shape[1]
+    for i in range(n):
+        if status[i] != ACTIVE:
+            continue
+        c = cell[i]
+        u1, u2, u3 = F[U1, i], F[U2, i], F[U3, i]
+        y1, y2 = u1 / u3, u2 / u3
+        count[c] += 1
+        volume[c] += pebble_volume(u1, u2, u3)
+        s_len[c] += 2.0 * u3
+        s_y1[c] += y1
+        s_y2[c] += y2
+        zingg[c, zingg_class(u1, u2, u3)] += 1
+        if want_size:
+            size_hist[c, _bin(math.log(2.0 * u3), ln_lmin, inv_dln, n_lb)] += 1
+        if want_shape:
+            shape_hist[c, _bin(y1, 0.0, 1.0 * n_sb, n_sb), _bin(y2, 0.0, 1.0 * n_sb, n_sb)] += 1
+
+
+def destination(lon0: float, lat0: float, bearing: float, distance) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``distance`` m from (lon0, lat0) along the great circle of initial ``bearing`` (degrees)."""
+    d = np.asarray(distance, dtype=float) / EARTH_RADIUS
+    p1, l1, th = math.radians(lat0), math.radians(lon0), math.radians(bearing)
+    p2 = np.arcsin(math.sin(p1) * np.cos(d) + math.cos(p1) * np.sin(d) * math.cos(th))
+    l2 = l1 + np.arctan2(math.sin(th) * np.sin(d) * math.cos(p1), np.cos(d) - math.sin(p1) * np.sin(p2))
+    return (np.degrees(l2) + 540.0) % 360.0 - 180.0, np.degrees(p2)
+
+
+class Grid:
+    """Output coordinates of a validated scene (``coords``: name -> (dims, values, attrs))."""
+
+    def __init__(self, cfg: dict):
+        d, o = cfg["domain"], cfg["output"]
+        self.n_cells = d["n_cells"]
+        self.length = d["length"]
+        edges = np.linspace(0.0, self.length, self.n_cells + 1)
+        self.length_edges = np.geomspace(o["length_min"], o["length_max"], o["length_bins"] + 1)
+        self.shape_edges = np.linspace(0.0, 1.0, o["shape_bins"] + 1)
+        le, se = self.length_edges, self.shape_edges
+        c = {
+            "x": (("x",), 0.5 * (edges[1:] + edges[:-1]),
+                  {"long_name": "cross-shore distance of the cell centre from the seaward edge", "units": "m",
+                   "axis": "X", "bounds": "x_bounds", "positive": "landward"}),
+            "x_bounds": (("x", "nv"), np.stack([edges[:-1], edges[1:]], axis=1), {"units": "m"}),
+            "length_bin": (("length_bin",), np.sqrt(le[1:] * le[:-1]),
+                           {"long_name": "pebble length 2 u3 (geometric bin centre)", "units": "mm",
+                            "bounds": "length_bin_bounds"}),
+            "length_bin_bounds": (("length_bin", "nv"), np.stack([le[:-1], le[1:]], axis=1), {"units": "mm"}),
+            "y1_bin": (("y1_bin",), 0.5 * (se[1:] + se[:-1]),
+                       {"long_name": "box ratio y1 = u1/u3 (bin centre)", "units": "1", "bounds": "y1_bin_bounds"}),
+            "y1_bin_bounds": (("y1_bin", "nv"), np.stack([se[:-1], se[1:]], axis=1), {"units": "1"}),
+            "y2_bin": (("y2_bin",), 0.5 * (se[1:] + se[:-1]),
+                       {"long_name": "box ratio y2 = u2/u3 (bin centre)", "units": "1", "bounds": "y2_bin_bounds"}),
+            "y2_bin_bounds": (("y2_bin", "nv"), np.stack([se[:-1], se[1:]], axis=1), {"units": "1"}),
+            "zingg_class": (("zingg_class",), np.array(ZINGG_CLASSES, dtype=object),
+                            {"long_name": "Zingg shape class"}),
+        }
+        self.geolocated = d["origin_lon"] is not None
+        if self.geolocated:
+            lon, lat = destination(d["origin_lon"], d["origin_lat"], d["bearing"], c["x"][1])
+            c["lon"] = (("x",), lon, {"standard_name": "longitude", "long_name": "longitude of the cell centre",
+                                      "units": "degrees_east"})
+            c["lat"] = (("x",), lat, {"standard_name": "latitude", "long_name": "latitude of the cell centre",
+                                      "units": "degrees_north"})
+        self.coords = c
+
+
+class Diagnostics:
+    """Turns the state into output records (dicts of numpy arrays) for the diagnostics a scene asks for."""
+
+    def __init__(self, cfg: dict, grid: Grid):
+        self.grid = grid
+        self.wanted = set(cfg["output"]["diagnostics"])
+        self.names = [k for k, m in META.items() if m[3] is None or m[3] in self.wanted]
+        g = grid
+        self.ln_lmin = math.log(g.length_edges[0])
+        self.inv_dln = (len(g.length_edges) - 1) / math.log(g.length_edges[-1] / g.length_edges[0])
+
+    def record(self, state: PebbleState) -> dict:
+        """One output record of the current state."""
+        g = self.grid
+        nc, nl, ns = g.n_cells, len(g.length_edges) - 1, len(g.shape_edges) - 1
+        want_size = "size_distribution" in self.wanted
+        want_shape = "shape_distribution" in self.wanted
+        count = np.zeros(nc, dtype=np.int64)
+        vol, s_len, s_y1, s_y2 = (np.zeros(nc) for _ in range(4))
+        size_hist = np.zeros((nc, nl if want_size else 1), dtype=np.int64)
+        shape_hist = np.zeros((nc, ns if want_shape else 1, ns if want_shape else 1), dtype=np.int64)
+        zingg = np.zeros((nc, len(ZINGG_CLASSES)), dtype=np.int64)
+        _accumulate(state.F, state.status, state.cell, state.n, self.ln_lmin, self.inv_dln, want_size, want_shape,
+                    count, vol, s_len, s_y1, s_y2, size_hist, shape_hist, zingg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            per = np.where(count > 0, 1.0 / count, np.nan)
+        tot = state.totals
+        total_volume = float(vol.sum())
+        if not (math.isfinite(total_volume) and math.isfinite(float(s_len.sum()))):
+            raise FloatingPointError("the pebble state holds a non-finite half-axis; the run is stopped rather "
+                                     "than writing NaN statistics (check time.dt and abrasion.max_rel_change)")
+        sand = float(state.sand_volume.sum())
+        rec = {
+            "count": count.astype(np.int32), "volume": vol, "sand_volume": state.sand_volume.copy(),
+            "mean_length": s_len * per, "mean_y1": s_y1 * per, "mean_y2": s_y2 * per,
+            "size_distribution": size_hist.astype(np.int32), "shape_distribution": shape_hist.astype(np.int32),
+            "zingg_fraction": zingg * per[:, None],
+            "total_count": int(count.sum()), "total_volume": total_volume, "total_sand_volume": sand,
+            "sand_count": int(tot["sand_count"]), "supplied_volume": tot["supplied_volume"],
+            "supplied_count": int(tot["supplied_count"]), "exported_volume": tot["exported_volume"],
+            "exported_count": int(tot["exported_count"]),
+            "volume_balance": (total_volume + sand + tot["exported_volume"])
+            - (tot["initial_volume"] + tot["supplied_volume"]),
+        }
+        return {k: rec[k] for k in self.names}
+
+    @staticmethod
+    def snapshot(state: PebbleState) -> dict:
+        """Per-pebble arrays of the active pebbles (snapshot variables)."""
+        a = state.active()
+        return {"pebble_id": a["pid"], "pebble_x": a["x"], "pebble_u1": a["u1"], "pebble_u2": a["u2"],
+                "pebble_u3": a["u3"], "pebble_tau": a["tau"], "pebble_t_entry": a["t_entry"]}
+
+
+def output_table_markdown() -> str:
+    """Markdown table of the output variables (from :data:`META` and :data:`SNAPSHOT_META`)."""
+    rows = ["| variable | dims | units | description |", "|---|---|---|---|"]
+    for k, (dims, _, attrs, diag) in META.items():
+        when = "always" if diag is None else f"diagnostic `{diag}`"
+        rows.append(f"| `{k}` | {', '.join(dims)} | {attrs['units']} | {attrs['long_name']} ({when}) |")
+    rows.append("| `snapshot_time`, `snapshot_count` | snapshot | 1 | time and number of pebbles of each snapshot "
+                "(`snapshot_count` is the CF `sample_dimension` count of `obs`) |")
+    for k, (_, attrs) in SNAPSHOT_META.items():
+        rows.append(f"| `{k}` | obs | {attrs['units']} | {attrs['long_name']} (snapshots) |")
+    return "\n".join(rows) + "\n"

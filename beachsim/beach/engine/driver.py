@@ -1,0 +1,172 @@
+"""The time loop: operator splitting of transport and abrasion, output times, stop requests.
+
+One step of length ``dt`` from ``t``:
+
+* Lie: ``T(dt)`` then ``A(dt)``;
+* Strang: ``T(dt/2)``, ``A(dt)``, ``T(dt/2)``;
+
+where ``T`` runs the scene's transport-operator processes in the order their
+``after`` declarations give (:func:`beachsim.beach.engine.process.step_order`;
+for the shipped ones supply, transport, export), and ``A`` the
+abrasion-operator processes (pairing and pairwise abrasion, with friction if
+the scene has it). An absent operator is skipped. Output records are written at ``t = 0``, every
+``time.output_every`` steps and at the last step; per-pebble snapshots at the
+first step at or after each requested time.
+
+The driver checks a stop request between steps (a callable returning True,
+or an object with ``is_set()`` such as ``threading.Event``, or
+:meth:`Driver.request_stop`); the run then ends with ``run_status =
+"interrupted"``, the output holding every completed output time. Physics
+never writes files: the driver hands plain-array records to a writer.
+
+Hooks
+-----
+Objects passed as ``hooks`` are called at three points, each method
+optional: ``before_step(driver, k, t)`` and ``after_step(driver, k, t)``
+around step ``k`` (1-based; ``t`` its start and end time), and
+``at_output(driver, k, t, record)`` after each output record is written
+(``k = 0`` at t = 0). ``driver.n_steps``, ``driver.state`` and
+``driver.steps_done`` are there to read; a hook observes, it does not
+change the state. The command line's progress bar is such a hook.
+"""
+from __future__ import annotations
+
+import datetime
+import math
+
+import numba
+
+from beachsim.beach.engine.process import step_order
+from beachsim.beach.engine.state import PebbleState, compact
+
+HOOK_POINTS = ("before_step", "after_step", "at_output")
+
+
+def _stop_requested(stop) -> bool:
+    if stop is None:
+        return False
+    if hasattr(stop, "is_set"):
+        return bool(stop.is_set())
+    return bool(stop())
+
+
+class Driver:
+    """Owns the time loop of one run.
+
+    Parameters
+    ----------
+    cfg : dict
+        Validated scene.
+    processes : dict
+        Process instances by name (those of the scene only).
+    state : PebbleState
+    diagnostics : beachsim.beach.engine.diagnostics.Diagnostics
+    writer : MemoryWriter or NetCDFWriter
+    hooks : iterable, optional
+        Objects with any of the methods of :data:`HOOK_POINTS` (module docstring).
+    """
+
+    def __init__(self, cfg, processes, state: PebbleState, diagnostics, writer, hooks=()):
+        self.cfg = cfg
+        self.processes = processes
+        self.state = state
+        self.diagnostics = diagnostics
+        self.writer = writer
+        self.transport_ops = step_order([p for p in processes.values() if p.operator == "transport"])
+        self.abrasion_ops = step_order([p for p in processes.values() if p.operator == "abrasion"])
+        hooks = list(hooks)
+        for h in hooks:
+            if not any(callable(getattr(h, m, None)) for m in HOOK_POINTS):
+                raise TypeError(f"a hook needs at least one of the methods {HOOK_POINTS}; got {h!r}")
+        self._hooks = {m: [getattr(h, m) for h in hooks if callable(getattr(h, m, None))] for m in HOOK_POINTS}
+        tm = cfg["time"]
+        self.dt = tm["dt"]
+        self.n_steps = max(1, int(math.ceil(tm["t_end"] / self.dt - 1e-9)))
+        self.every = tm["output_every"]
+        self.strang = tm["splitting"] == "strang"
+        self.snap_times = sorted(cfg["output"]["snapshot_times"])
+        self._stop_flag = False
+        self.steps_done = 0
+
+    def request_stop(self) -> None:
+        """Ask the loop to stop after the current step (safe from a signal handler)."""
+        self._stop_flag = True
+
+    def _transport(self, t, dt):
+        for p in self.transport_ops:
+            p.step(self.state, t, dt)
+
+    def _abrasion(self, t, dt):
+        for p in self.abrasion_ops:
+            p.step(self.state, t, dt)
+
+    def _output(self, k):
+        t = k * self.dt
+        if not self.abrasion_ops:  # no abrasion step drops pebbles that left: compact here
+            self.state.n = compact(self.state.F, self.state.slot, self.state.status, self.state.cell, self.state.n)
+        record = self.diagnostics.record(self.state)
+        self.writer.write(t, record)
+        for h in self._hooks["at_output"]:
+            h(self, k, t, record)
+
+    def _snapshots(self, k, next_snap):
+        """Write one snapshot if a requested time falls in ``((k-1) dt, k dt]`` (or is 0 at k = 0)."""
+        t = k * self.dt
+        due = next_snap
+        while due < len(self.snap_times) and self.snap_times[due] <= t + 1e-9 * self.dt:
+            due += 1
+        if due > next_snap:
+            self.writer.write_snapshot(t, self.diagnostics.snapshot(self.state))
+        return due
+
+    def run(self, stop=None) -> str:
+        """Run to ``t_end`` or a stop request; returns ``"completed"`` or ``"interrupted"``."""
+        old = numba.get_num_threads(), numba.get_parallel_chunksize()
+        numba.set_num_threads(self.cfg["threads"])  # checked against the pool by Beach
+        # hand out the random streams one at a time: cells of a graded beach differ a lot in size,
+        # and each stream's work is fixed, so the schedule cannot change the result
+        numba.set_parallel_chunksize(1)
+        status = "interrupted"
+        started = datetime.datetime.now(datetime.timezone.utc)
+        try:
+            self._output(0)
+            next_snap = self._snapshots(0, 0)
+            dt = self.dt
+            for k in range(1, self.n_steps + 1):
+                if self._stop_flag or _stop_requested(stop):
+                    break
+                t0 = (k - 1) * dt
+                for h in self._hooks["before_step"]:
+                    h(self, k, t0)
+                if self.strang:
+                    self._transport(t0, 0.5 * dt)
+                    self._abrasion(t0, dt)
+                    self._transport(t0 + 0.5 * dt, 0.5 * dt)
+                else:
+                    self._transport(t0, dt)
+                    self._abrasion(t0, dt)
+                self.steps_done = k
+                for h in self._hooks["after_step"]:
+                    h(self, k, k * dt)
+                if k % self.every == 0 or k == self.n_steps:
+                    self._output(k)
+                next_snap = self._snapshots(k, next_snap)
+            else:
+                status = "completed"
+        except KeyboardInterrupt:
+            status = "interrupted"
+            raise
+        except Exception as err:
+            status = f"failed: {err}"
+            raise
+        finally:
+            numba.set_num_threads(old[0])
+            numba.set_parallel_chunksize(old[1])
+            elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
+            attrs = {"steps_done": self.steps_done, "t_reached": self.steps_done * self.dt,
+                     "wall_seconds": elapsed}
+            for p in self.processes.values():
+                attrs.update(p.attrs())
+            self.writer.close(status, attrs)
+        return status
+

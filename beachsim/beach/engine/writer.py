@@ -1,0 +1,160 @@
+"""Output writers: a streaming CF netCDF4 file, or records kept in memory.
+
+Both take the same calls from the driver (``write(t, record)``,
+``write_snapshot(t, arrays)``, ``close(run_status, attrs)``) and build the
+same variables from :data:`beachsim.beach.engine.diagnostics.META`, so a run to a
+file and a run in memory give equal datasets. The netCDF file has an
+unlimited ``time`` dimension, zlib-compressed variables, and is synced to
+disk after every output time, so an interrupted run leaves a readable file
+holding every completed output time; the global attribute ``run_status``
+reads ``running`` until the driver closes it as ``completed`` or
+``interrupted``.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import xarray as xr
+
+from beachsim.beach.engine.diagnostics import META, SNAPSHOT_META, TIME_ATTRS, Grid
+
+_CAN_BE_NAN = {"mean_length", "mean_y1", "mean_y2", "zingg_fraction"}
+
+
+def _attr_value(v):
+    if isinstance(v, bool):
+        return int(v)
+    if v is None:
+        return "None"
+    return v
+
+
+class MemoryWriter:
+    """Keeps the records; :meth:`dataset` assembles the ``xarray.Dataset``."""
+
+    def __init__(self, grid: Grid, names: list[str], attrs: dict, snapshots: bool):
+        self.grid, self.names, self.attrs, self.snapshots = grid, names, dict(attrs), snapshots
+        self.times: list[float] = []
+        self.records: dict[str, list] = {k: [] for k in names}
+        self.snap_times: list[float] = []
+        self.snap: dict[str, list] = {k: [] for k in SNAPSHOT_META}
+
+    def write(self, t: float, record: dict) -> None:
+        self.times.append(float(t))
+        for k in self.names:
+            self.records[k].append(record[k])
+
+    def write_snapshot(self, t: float, arrays: dict) -> None:
+        self.snap_times.append(float(t))
+        for k in SNAPSHOT_META:
+            self.snap[k].append(arrays[k])
+
+    def close(self, run_status: str, attrs: dict) -> None:
+        self.attrs.update(attrs)
+        self.attrs["run_status"] = run_status
+
+    def dataset(self) -> xr.Dataset:
+        coords = {k: xr.Variable(dims, vals, attrs) for k, (dims, vals, attrs) in self.grid.coords.items()}
+        coords["time"] = xr.Variable(("time",), np.array(self.times, dtype=float), TIME_ATTRS)
+        data = {}
+        for k in self.names:
+            dims, dtype, attrs, _ = META[k]
+            data[k] = xr.Variable(dims, np.array(self.records[k], dtype=dtype).reshape(
+                (len(self.times),) + tuple(len(self.grid.coords[d][1]) for d in dims[1:])), attrs)
+        if self.snapshots:
+            data["snapshot_time"] = xr.Variable(("snapshot",), np.array(self.snap_times, dtype=float), TIME_ATTRS)
+            data["snapshot_count"] = xr.Variable(
+                ("snapshot",), np.array([len(a) for a in self.snap["pebble_id"]], dtype="i8"),
+                {"long_name": "pebbles in the snapshot", "sample_dimension": "obs", "units": "1"})
+            for k, (dtype, attrs) in SNAPSHOT_META.items():
+                vals = np.concatenate(self.snap[k]) if self.snap[k] else np.zeros(0)
+                data[k] = xr.Variable(("obs",), vals.astype(dtype), attrs)
+        ds = xr.Dataset(data, coords=coords, attrs={k: _attr_value(v) for k, v in self.attrs.items()})
+        if self.grid.geolocated:
+            for k in self.names:
+                if "x" in META[k][0]:
+                    ds[k].attrs["coordinates"] = "lon lat"
+        return ds
+
+
+class NetCDFWriter:
+    """Streams records into a compressed CF netCDF4 file (see the module docstring)."""
+
+    def __init__(self, path: str | os.PathLike, grid: Grid, names: list[str], attrs: dict, snapshots: bool,
+                 complevel: int = 4):
+        import netCDF4
+
+        self.path = os.fspath(path)
+        self.names = names
+        nc = netCDF4.Dataset(self.path, "w", format="NETCDF4")
+        self.nc = nc
+        comp = {"zlib": complevel > 0, "complevel": complevel} if complevel > 0 else {}
+        nc.createDimension("time", None)
+        nc.createDimension("nv", 2)
+        for d in ("x", "length_bin", "y1_bin", "y2_bin", "zingg_class"):
+            nc.createDimension(d, len(grid.coords[d][1]))
+        for k, (dims, vals, vattrs) in grid.coords.items():
+            if vals.dtype == object:
+                v = nc.createVariable(k, str, dims)
+                for i, s in enumerate(vals):
+                    v[i] = s
+            else:
+                v = nc.createVariable(k, vals.dtype, dims)
+                v[:] = vals
+            v.setncatts(vattrs)
+        t = nc.createVariable("time", "f8", ("time",))
+        t.setncatts(TIME_ATTRS)
+        for k in names:
+            dims, dtype, vattrs, _ = META[k]
+            fill = np.nan if k in _CAN_BE_NAN else False
+            v = nc.createVariable(k, dtype, dims, fill_value=fill, **comp)
+            v.setncatts(vattrs)
+            if grid.geolocated and "x" in dims:
+                v.coordinates = "lon lat"
+        if snapshots:
+            nc.createDimension("snapshot", None)
+            nc.createDimension("obs", None)
+            v = nc.createVariable("snapshot_time", "f8", ("snapshot",))
+            v.setncatts(TIME_ATTRS)
+            v = nc.createVariable("snapshot_count", "i8", ("snapshot",), fill_value=False)
+            v.setncatts({"long_name": "pebbles in the snapshot", "sample_dimension": "obs", "units": "1"})
+            for k, (dtype, vattrs) in SNAPSHOT_META.items():
+                v = nc.createVariable(k, dtype, ("obs",), fill_value=False, **comp)
+                v.setncatts(vattrs)
+        self.snapshots = snapshots
+        nc.setncatts({k: _attr_value(v) for k, v in attrs.items()})
+        nc.run_status = "running"
+        nc.sync()
+        self.n_time = 0
+        self.n_snap = 0
+        self.n_obs = 0
+
+    def write(self, t: float, record: dict) -> None:
+        k = self.n_time
+        for name in self.names:
+            self.nc.variables[name][k] = record[name]
+        # time last: a reader never sees a time whose data is not yet written
+        self.nc.variables["time"][k] = t
+        self.n_time += 1
+        self.nc.sync()
+
+    def write_snapshot(self, t: float, arrays: dict) -> None:
+        n = len(arrays["pebble_id"])
+        s = slice(self.n_obs, self.n_obs + n)
+        for name in SNAPSHOT_META:
+            if n:
+                self.nc.variables[name][s] = arrays[name]
+        self.nc.variables["snapshot_count"][self.n_snap] = n
+        self.nc.variables["snapshot_time"][self.n_snap] = t
+        self.n_snap += 1
+        self.n_obs += n
+        self.nc.sync()
+
+    def close(self, run_status: str, attrs: dict) -> None:
+        if self.nc is None:
+            return
+        self.nc.setncatts({k: _attr_value(v) for k, v in attrs.items()})
+        self.nc.run_status = run_status
+        self.nc.close()
+        self.nc = None

@@ -1,0 +1,134 @@
+"""Pebble populations (initial and supplied): their declared keys, sampling and constraints.
+
+A population is described by a section with the keys of :func:`population_keys`:
+a length distribution (``length = 2 u3``, mm), a distribution of the box ratios
+``(y1, y2)`` and a uniform position range (m). Pebbles whose smallest half-axis
+``y1 length / 2`` would be below the sand threshold are redrawn: the
+distributions are truncated there (such pebbles would be sand on arrival).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from beachsim.beach.engine.process import Context
+from beachsim.beach.engine.state import PebbleState, cells_of, pebble_volume
+from beachsim.config.keys import ConfigError, Key
+
+def population_keys(count, length, log_sd, lo_len, hi_len, y1, y2, sd, what):
+    """Keys describing a population of pebbles (declared once, used by ``initial`` and ``supply``).
+
+    The arguments are the defaults (lengths in mm; ``count`` None: no count key); ``what`` names the
+    population in the descriptions.
+    """
+    keys = {
+        "length_distribution": Key("str", "lognormal", "-", f"distribution of {what} lengths 2 u3",
+                                   choices=("lognormal", "loguniform", "fixed")),
+        "length": Key("float", length, "mm", "median length (lognormal) or the length (fixed)",
+                      lo=0.0, lo_open=True),
+        "log_sd": Key("float", log_sd, "1", "standard deviation of ln(length) (lognormal)", lo=0.0, hi=5.0),
+        "min_length": Key("float", lo_len, "mm", "smallest length (loguniform)", lo=0.0, lo_open=True),
+        "max_length": Key("float", hi_len, "mm", "largest length (loguniform)", lo=0.0, lo_open=True),
+        "shape_distribution": Key("str", "normal", "-",
+                                  "distribution of box ratios (y1, y2): fixed, normal (truncated to the "
+                                  "Zingg triangle), triangle (uniform over y1 <= y2 <= 1)",
+                                  choices=("fixed", "normal", "triangle")),
+        "y1": Key("float", y1, "1", "mean (normal) or value (fixed) of y1 = u1/u3", lo=0.0, hi=1.0,
+                  lo_open=True),
+        "y2": Key("float", y2, "1", "mean (normal) or value (fixed) of y2 = u2/u3", lo=0.0, hi=1.0,
+                  lo_open=True),
+        "shape_sd": Key("float", sd, "1", "standard deviation of y1 and y2 (normal)", lo=0.0, hi=1.0),
+        "x_min": Key("float", 0.0, "m", f"{what} positions are uniform on [x_min, x_max]", lo=0.0),
+        "x_max": Key("float", None, "m", f"upper end of the {what} positions (None: see section doc)",
+                     lo=0.0, nullable=True),
+    }
+    if count is not None:
+        keys = {"count": Key("int", count, "1", "number of pebbles at t = 0", lo=0, hi=10**9), **keys}
+    return keys
+
+
+_MAX_ROUNDS = 200
+
+
+def _lengths(rng, k, p):
+    if p["length_distribution"] == "lognormal":
+        return np.exp(np.log(p["length"]) + p["log_sd"] * rng.standard_normal(k))
+    if p["length_distribution"] == "loguniform":
+        return np.exp(rng.uniform(np.log(p["min_length"]), np.log(p["max_length"]), k))
+    return np.full(k, float(p["length"]))
+
+
+def _ratios(rng, k, p):
+    kind = p["shape_distribution"]
+    if kind == "fixed":
+        return np.full(k, float(p["y1"])), np.full(k, float(p["y2"]))
+    if kind == "triangle":
+        a, b = rng.random(k), rng.random(k)
+        return 1.0 - np.maximum(a, b), 1.0 - np.minimum(a, b)  # uniform on 0 < y1 <= y2 <= 1
+    return p["y1"] + p["shape_sd"] * rng.standard_normal(k), p["y2"] + p["shape_sd"] * rng.standard_normal(k)
+
+
+def sample_population(rng: np.random.Generator, k: int, p: dict, sand_threshold: float, domain_length: float,
+                      section: str = "population"):
+    """Draw ``k`` pebbles: positions (m) and sorted half-axes (mm).
+
+    Returns
+    -------
+    x, u1, u2, u3 : (k,) arrays
+
+    Raises
+    ------
+    ValueError
+        If the truncation at the sand threshold (or, for ``normal`` shapes, to
+        the Zingg triangle) rejects almost every draw.
+    """
+    length = np.empty(k)
+    y1 = np.empty(k)
+    y2 = np.empty(k)
+    todo = np.arange(k)
+    for _ in range(_MAX_ROUNDS):
+        if todo.size == 0:
+            break
+        m = todo.size
+        ln, a, b = _lengths(rng, m, p), *_ratios(rng, m, p)
+        ok = (a > 0) & (a <= b) & (b <= 1) & (a * ln / 2 >= sand_threshold)
+        length[todo[ok]], y1[todo[ok]], y2[todo[ok]] = ln[ok], a[ok], b[ok]
+        todo = todo[~ok]
+    if todo.size:
+        raise ValueError(f"{section}: fewer than 1 in {_MAX_ROUNDS} drawn pebbles has 0 < y1 <= y2 <= 1 and a "
+                         f"smallest half-axis >= abrasion.sand_threshold = {sand_threshold} mm; check "
+                         f"{section}.length, log_sd, y1, y2, shape_sd")
+    x_max = domain_length if p["x_max"] is None else p["x_max"]
+    x = rng.uniform(p["x_min"], x_max, k)
+    u3 = length / 2.0
+    return x, y1 * u3, y2 * u3, u3
+
+
+def add_population(state: PebbleState, rng, k, p, sand_threshold, ctx: Context, t: float, section: str) -> float:
+    """Sample ``k`` pebbles and append them to ``state``; returns their total volume (mm^3)."""
+    x, u1, u2, u3 = sample_population(rng, k, p, sand_threshold, ctx.length, section)
+    state.append(x, u1, u2, u3, t, cells_of(x, 1.0 / ctx.dx, ctx.n_cells))
+    return float(np.sum(pebble_volume.py_func(u1, u2, u3)))
+
+
+def check_population(c: dict, sec: str, source: str, x_max_default: float) -> None:
+    """Constraints between the keys of a population section ``sec`` of a filled scene ``c``.
+
+    ``x_max_default`` (m) is the upper end of the positions when ``x_max`` is None.
+    """
+    p = c[sec]
+    L = c["domain"]["length"]
+    xmax = p["x_max"] if p["x_max"] is not None else x_max_default
+    if not p["x_min"] < xmax <= L:
+        raise ConfigError(source, f"{sec}.x_max", f"need {sec}.x_min < {sec}.x_max <= domain.length = {L}; "
+                          f"got x_min={p['x_min']!r}, x_max={p['x_max']!r}")
+    if p["length_distribution"] == "loguniform" and not p["min_length"] < p["max_length"]:
+        raise ConfigError(source, f"{sec}.max_length", f"must exceed {sec}.min_length = "
+                          f"{p['min_length']!r}; got {p['max_length']!r}")
+    if p["shape_distribution"] != "triangle" and p["y1"] > p["y2"]:
+        raise ConfigError(source, f"{sec}.y1", f"must be <= {sec}.y2 = {p['y2']!r} (box ratios u1/u3 <= "
+                          f"u2/u3); got {p['y1']!r}")
+    thr = c["abrasion"]["sand_threshold"]
+    if p["length_distribution"] == "fixed" and p["shape_distribution"] == "fixed" \
+            and p["length"] / 2 * p["y1"] < thr:
+        raise ConfigError(source, f"{sec}.length", f"gives a smallest half-axis length/2 * y1 = "
+                          f"{p['length'] / 2 * p['y1']!r} mm below abrasion.sand_threshold = {thr!r}")

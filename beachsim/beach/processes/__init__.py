@@ -1,0 +1,15 @@
+"""The shipped processes of the beach model, each a thin class over compiled kernels.
+
+:data:`PROCESSES` maps a scene's process names to their classes; a user adds
+or replaces one with ``Beach(cfg, processes={...})``.
+"""
+from beachsim.beach.processes.abrasion import Abrasion
+from beachsim.beach.processes.export import Export
+from beachsim.beach.processes.friction import Friction
+from beachsim.beach.processes.supply import Supply
+from beachsim.beach.processes.transport import Transport
+
+#: the shipped processes by name, in the order of the documentation
+PROCESSES = {c.name: c for c in (Transport, Abrasion, Friction, Supply, Export)}
+
+__all__ = ["PROCESSES", "Transport", "Abrasion", "Friction", "Supply", "Export"]

@@ -1,0 +1,53 @@
+"""The absorbing offshore boundary: pebbles that crossed x = 0 leave the model (status exported).
+
+Transport detects the crossings (including those within a step, by the
+Brownian-bridge probability, see :mod:`beachsim.beach.processes.transport`);
+this process makes transport's seaward edge absorbing, flags the pebbles
+outside and books their volume to the exported total.
+"""
+from __future__ import annotations
+
+import numba
+
+from beachsim.beach.engine.process import Process
+from beachsim.beach.engine.state import ACTIVE, EXPORTED, U1, U2, U3, X, PebbleState, pebble_volume
+from beachsim.config.keys import Key
+
+
+@numba.njit(cache=True)
+def export_seaward(F, status, n):
+    """Flag active pebbles with ``x < 0`` as exported; returns their number and volume (mm^3)."""
+    k = 0
+    vol = 0.0
+    for i in range(n):
+        if status[i] == ACTIVE and F[X, i] < 0.0:
+            status[i] = EXPORTED
+            k += 1
+            vol += pebble_volume(F[U1, i], F[U2, i], F[U3, i])
+    return k, vol
+
+
+class Export(Process):
+    """Absorbing offshore boundary: pebbles with x < 0 after transport leave the model."""
+
+    name = "export"
+    section_doc = "Absorbing offshore boundary (process `export`; without it x = 0 reflects)."
+    parameters = {
+        "boundary": Key("str", "offshore", "-", "the absorbing boundary (x = 0); pebbles crossing it leave",
+                        choices=("offshore",)),
+    }
+    operator = "transport"
+    requires = ("transport",)
+    modifies = ("transport",)
+    after = ("transport",)  # flags what transport moved past x = 0
+    reads = ("x", "u1", "u2", "u3", "status")
+    writes = ("status", "exported_volume", "exported_count")
+    doc = "pebbles that crossed x = 0 leave (status exported, volume booked to the exported total)"
+
+    def modify(self, target: Process) -> None:
+        target.set_offshore_boundary(absorbing=True)
+
+    def step(self, state: PebbleState, t: float, dt: float) -> None:
+        k, vol = export_seaward(state.F, state.status, state.n)
+        state.totals["exported_count"] += k
+        state.totals["exported_volume"] += vol

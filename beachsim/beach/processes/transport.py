@@ -1,0 +1,238 @@
+"""Size-selective cross-shore transport: drift laws, the random walk, and their stationary profiles.
+
+A pebble at ``x`` (m) with half-axes ``u1 <= u2 <= u3`` (mm) moves by
+
+    dx = v(x, length, flatness) dt + sqrt(2 D dt) xi,      xi ~ N(0, 1)
+
+(Euler-Maruyama; exact in distribution for a drift constant over the step),
+with ``length = 2 u3`` (mm), ``flatness = y2 - y1`` (0 for spheres and rods,
+up to 1 for thin discs) and the drift law
+
+``null_point``
+    ``v = k (x_eq(length) - x) + s (y2 - y1)`` with
+    ``x_eq = L ln(length / fine_length) / ln(coarse_length / fine_length)``:
+    each size has its own equilibrium position (the null-point picture of
+    beach grading), coarse pebbles up-beach, fine ones seaward. Without
+    abrasion the stationary density of a pebble is the Gaussian
+    ``exp(-k (x - m)^2 / (2 D))`` restricted to [0, L] with
+    ``m = x_eq + s (y2 - y1) / k``. Segregation number ``Pe = k L^2 / D``
+    (drift across the domain ``k L`` times ``L`` over ``D``); a size's
+    positional spread is ``L / sqrt(Pe)``.
+``uniform_drift``
+    ``v = a ln(length / pivot_length) + s (y2 - y1)``: a drift constant in x,
+    up-beach for pebbles longer than the pivot. Stationary density
+    ``exp(v x / D)`` on [0, L] (coarse pebbles pile against the berm, fine
+    ones against the seaward edge). Segregation number ``Pe = a L / D`` per
+    e-fold of length.
+
+Both stationary densities are ``exp(Phi(x) / D)`` with ``Phi' = v``: the zero-flux
+solution of the Fokker-Planck equation with reflecting walls. The shape term
+(Bluck's shape zones: discs carried further up-beach) only shifts them.
+
+Boundaries: the berm crest ``x = L`` reflects; the seaward edge ``x = 0``
+reflects unless the scene has the ``export`` process; then pebbles that
+crossed it leave the model: those with ``x < 0`` after a step, and those whose
+path crossed and came back within the step, detected with the Brownian-bridge
+crossing probability ``exp(-x0 x1 / (D dt))`` (without it the export rate of
+a discretely monitored wall is biased by O(sqrt(dt))). Reflection is the
+mirror image (weak order 1 for the stationary density).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import prange
+from scipy.special import ndtr
+
+from beachsim.beach.engine.process import Context, Process
+from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, X, PebbleState, cell_index
+from beachsim.config.keys import ConfigError, Key
+
+#: drift laws (code = index)
+DRIFT_LAWS = ("null_point", "uniform_drift")
+LAWS = {name: code for code, name in enumerate(DRIFT_LAWS)}
+
+
+@numba.njit(cache=True)
+def null_point_velocity(x, ln_length, flatness, restoring_rate, ln_fine, inv_ln_range, domain_length, shape_drift):
+    """``k (x_eq - x) + s flatness`` with ``x_eq = L (ln length - ln fine) / ln(coarse / fine)``, m per time unit."""
+    x_eq = domain_length * (ln_length - ln_fine) * inv_ln_range
+    return restoring_rate * (x_eq - x) + shape_drift * flatness
+
+
+@numba.njit(cache=True)
+def uniform_drift_velocity(ln_length, flatness, drift_speed, ln_pivot, shape_drift):
+    """``a ln(length / pivot) + s flatness``, m per time unit."""
+    return drift_speed * (ln_length - ln_pivot) + shape_drift * flatness
+
+
+@numba.njit(cache=True)
+def drift_velocity(law, p, x, u1, u2, u3):
+    """Drift ``v`` (m per time unit) of a pebble at ``x`` (m) with sorted half-axes (mm).
+
+    ``law`` and ``p`` (the law's parameters in order) come from :func:`law_parameters`;
+    ``length = 2 u3``, ``flatness = (u2 - u1) / u3``.
+    """
+    flat = (u2 - u1) / u3
+    lnl = math.log(2.0 * u3)
+    if law == 0:
+        return null_point_velocity(x, lnl, flat, p[0], p[1], p[2], p[3], p[4])
+    return uniform_drift_velocity(lnl, flat, p[0], p[1], p[2])
+
+
+def law_parameters(t: dict, length: float) -> tuple[int, np.ndarray]:
+    """``(law code, packed parameters)`` of a validated ``transport`` section for a domain of ``length`` m."""
+    if t["law"] == "null_point":
+        p = [t["restoring_rate"], math.log(t["fine_length"]),
+             1.0 / math.log(t["coarse_length"] / t["fine_length"]), length, t["shape_drift"]]
+    else:
+        p = [t["drift_speed"], math.log(t["pivot_length"]), t["shape_drift"]]
+    return LAWS[t["law"]], np.array(p, dtype=float)
+
+
+def segregation_number(t: dict, length: float) -> float:
+    """Dimensionless segregation (Peclet) number of a ``transport`` section: drift across L over diffusion.
+
+    ``k L^2 / D`` for ``null_point``, ``a L / D`` (per e-fold of length) for
+    ``uniform_drift``; ``inf`` when ``D = 0``.
+    """
+    D = t["diffusivity"]
+    drift = t["restoring_rate"] * length if t["law"] == "null_point" else t["drift_speed"]
+    return math.inf if D == 0 else drift * length / D
+
+
+def stationary_cell_probabilities(t: dict, length: float, edges, u1, u2, u3) -> np.ndarray:
+    """Analytic stationary probability of each cell, without abrasion, for pebbles of given half-axes.
+
+    Parameters
+    ----------
+    t : dict
+        Validated ``transport`` section (``diffusivity > 0``).
+    length : float
+        Domain length L, m.
+    edges : (n_cells + 1,) array
+        Cell edges, m, from 0 to L.
+    u1, u2, u3 : (n,) arrays
+        Sorted half-axes of the pebbles, mm (constant without abrasion).
+
+    Returns
+    -------
+    (n, n_cells) array
+        Row i: the stationary distribution of pebble i over the cells,
+        ``exp(Phi(x) / D)`` integrated over each cell (module docstring).
+        The drift is evaluated through :func:`drift_velocity` (at x = 0 it
+        gives ``k m`` for null_point and ``v`` for uniform_drift).
+    """
+    D = t["diffusivity"]
+    if not D > 0:
+        raise ValueError(f"transport.diffusivity must be > 0 for a stationary density; got {D!r}")
+    code, p = law_parameters(t, length)
+    edges = np.asarray(edges, dtype=float)
+    v0 = np.array([drift_velocity(code, p, 0.0, a, b, c) for a, b, c in zip(u1, u2, u3)])
+    k = t["restoring_rate"]
+    if code == 0 and k > 0:
+        m, sd = v0 / k, math.sqrt(D / k)
+        cdf = ndtr((edges[None, :] - m[:, None]) / sd)
+    else:  # a drift constant in x (uniform_drift, or null_point with k = 0 and only the shape term)
+        lam = v0 / D
+        # integral of exp(lam x) from 0 to e, shifted by its maximum to avoid overflow
+        shift = np.maximum(lam * length, 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cdf = np.where(np.abs(lam[:, None]) * length > 1e-12,
+                           (np.exp(lam[:, None] * edges[None, :] - shift[:, None])
+                            - np.exp(-shift[:, None])) / lam[:, None],
+                           edges[None, :] * np.exp(-shift[:, None]))
+    mass = np.diff(cdf, axis=1)
+    return mass / mass.sum(axis=1, keepdims=True)
+
+
+@numba.njit(parallel=True, cache=True)
+def _transport_kernel(F, status, cell, n, gens, law, p, D, dt, length, n_cells, reflect_offshore):
+    """One Euler-Maruyama step of every active pebble; stream ``s`` serves the ``s``-th slice."""
+    n_streams = len(gens)
+    sig = math.sqrt(2.0 * D * dt)
+    inv_dx = n_cells / length
+    for s in prange(n_streams):
+        g = gens[s]
+        for i in range(s * n // n_streams, (s + 1) * n // n_streams):
+            if status[i] != ACTIVE:
+                continue
+            x = F[X, i]
+            x += drift_velocity(law, p, x, F[U1, i], F[U2, i], F[U3, i]) * dt + sig * g.standard_normal()
+            # mirror images until inside (more than one only for steps longer than L)
+            while x > length or (x < 0.0 and reflect_offshore):
+                if x > length:
+                    x = 2.0 * length - x
+                else:
+                    x = -x
+            if not reflect_offshore and x >= 0.0:
+                # Brownian bridge: a path from x0 to x may have crossed 0 within the step, with
+                # probability exp(-x0 x / (D dt)) whatever the drift; such a pebble is put outside
+                x0 = F[X, i]
+                if x0 * x < 20.0 * D * dt and g.random() < math.exp(-x0 * x / (D * dt)):
+                    x = -x if x > 0.0 else -1e-300
+            F[X, i] = x
+            cell[i] = cell_index(x, inv_dx, n_cells)
+
+
+class Transport(Process):
+    """Size-selective drift plus random walk (module :mod:`beachsim.beach.processes.transport`)."""
+
+    name = "transport"
+    section_doc = "Size-selective drift plus a random walk (process `transport`)."
+    parameters = {
+        "law": Key("str", "null_point", "-", "drift law: null_point (each size has its own equilibrium "
+                   "position) or uniform_drift (drift speed by size, constant in x)",
+                   choices=DRIFT_LAWS),
+        "diffusivity": Key("float", 0.5, "m^2 per time unit", "random-walk diffusivity D", lo=0.0),
+        "restoring_rate": Key("float", 5.0, "1 per time unit", "null_point: rate k of the drift "
+                              "k (x_eq(length) - x) towards the null point", lo=0.0),
+        "fine_length": Key("float", 2.0, "mm", "null_point: length whose null point is x = 0",
+                           lo=0.0, lo_open=True),
+        "coarse_length": Key("float", 128.0, "mm", "null_point: length whose null point is x = L",
+                             lo=0.0, lo_open=True),
+        "drift_speed": Key("float", 1.0, "m per time unit", "uniform_drift: speed a in a ln(length / "
+                           "pivot_length) (coarse up-beach, fine seaward)", lo=0.0),
+        "pivot_length": Key("float", 40.0, "mm", "uniform_drift: length with zero drift",
+                            lo=0.0, lo_open=True),
+        "shape_drift": Key("float", 0.0, "m per time unit", "extra up-beach drift per unit flatness "
+                           "y2 - y1 (discs further up-beach, Bluck's shape zones)", lo=0.0),
+    }
+    operator = "transport"
+    after = ("supply",)  # new pebbles move in the step they arrive
+    reads = ("x", "u1", "u2", "u3", "status")
+    writes = ("x", "cell")
+    doc = ("drift by size (and shape) plus a random walk, reflecting at the berm crest and, "
+           "without `export`, at the seaward edge")
+
+    def __init__(self, cfg, ctx: Context):
+        super().__init__(cfg, ctx)
+        self.law, self.p = law_parameters(self.params, ctx.length)
+        self.reflect_offshore = True  # export (a modifier of transport) makes it absorbing
+
+    @classmethod
+    def check_config(cls, cfg: dict, source: str) -> None:
+        t = cfg["transport"]
+        if not t["fine_length"] < t["coarse_length"]:
+            raise ConfigError(source, "transport.coarse_length", f"must exceed transport.fine_length = "
+                              f"{t['fine_length']!r}; got {t['coarse_length']!r}")
+        dt = cfg["time"]["dt"]
+        if "transport" in cfg["processes"] and t["law"] == "null_point" and t["restoring_rate"] * dt >= 1.0:
+            raise ConfigError(source, "time.dt", f"restoring_rate * dt must be < 1 (an explicit step would "
+                              f"overshoot the null point); got dt={dt!r} with transport.restoring_rate="
+                              f"{t['restoring_rate']!r}")
+
+    def set_offshore_boundary(self, absorbing: bool) -> None:
+        """Called by the export process: the seaward edge absorbs (Brownian-bridge crossing) or reflects."""
+        self.reflect_offshore = not absorbing
+
+    def step(self, state: PebbleState, t: float, dt: float) -> None:
+        _transport_kernel(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
+                          self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
+                          self.reflect_offshore)
+
+    def attrs(self) -> dict:
+        return {"segregation_number": segregation_number(self.params, self.ctx.length),
+                "offshore_boundary": "reflecting" if self.reflect_offshore else "absorbing"}

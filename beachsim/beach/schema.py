@@ -1,0 +1,256 @@
+"""The beach model's scene schema, assembled from the base keys and the processes' declarations.
+
+A scene is a nested dict (read from TOML by :mod:`beachsim.scenes`, or
+written in Python). Its top-level keys and the sections ``domain``,
+``initial``, ``time`` and ``output`` belong to the model itself
+(:data:`BASE_SCHEMA`); every other section is the ``parameters`` declaration
+of a process (:class:`beachsim.beach.engine.process.Process`).
+:func:`build_schema` puts them together for a set of process classes (the
+shipped ones and a user's), :func:`validate_config` checks a scene against
+it and fills every default, and :func:`schema_markdown` renders it, so the
+documentation and the error messages come from the same declarations.
+
+Units: lengths of the domain in m, pebble lengths (``length = 2 u3``, the
+longest axis) in mm, time in the model time unit (the unit in which the
+Eikonal abrasion speed is 1 mm per unit when ``abrasion.rate = 1``).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from beachsim.beach.engine.diagnostics import DIAGNOSTICS
+from beachsim.beach.engine.process import Process, check_declarations, check_relations
+from beachsim.beach.population import check_population, population_keys
+from beachsim.beach.processes import PROCESSES
+from beachsim.config.accuracy import DEFAULT_LEVEL, LEVEL_NAMES, LEVELS, apply_level
+from beachsim.config.values import check_choice
+from beachsim.config.keys import ConfigError, Key, defaults, keys_table_markdown, validate_sections
+
+__all__ = ["ConfigError", "Key", "BASE_SCHEMA", "SCHEMA", "PROCESS_NAMES", "DIAGNOSTICS", "build_schema",
+           "validate_config", "default_config", "schema_markdown", "beach_time_step"]
+
+#: names a scene may list in ``processes`` (the shipped process classes)
+PROCESS_NAMES = tuple(PROCESSES)
+
+#: the model's own keys (section -> key -> Key; top-level Keys directly); process sections are added
+BASE_SCHEMA: dict[str, Any] = {
+    "title": Key("str", "beachsim scene", "-", "title of the run (netCDF global attribute)"),
+    "seed": Key("int", 0, "1", "root seed of numpy's SeedSequence; same seed, same output", lo=0,
+                hi=2**63 - 1),
+    "accuracy": Key("str", None, "-", "numerical accuracy level (docs/accuracy.md): sets time.dt, "
+                    "time.splitting, abrasion.scheme and abrasion.max_rel_change unless the scene sets "
+                    "them itself (None: the defaults below)", choices=LEVEL_NAMES,
+                    nullable=True),
+    "threads": Key("int", 1, "1", "numba threads used by the parallel kernels (output does not depend on it)",
+                   lo=1, hi=256),
+    "processes": Key("str_list", ["transport", "abrasion"], "-",
+                     "the processes this scene runs (only these run; order is fixed by the driver)",
+                     choices=PROCESS_NAMES),
+    "domain": {
+        "length": Key("float", 30.0, "m", "cross-shore length L; x = 0 seaward edge, x = L berm crest",
+                      lo=1e-6),
+        "n_cells": Key("int", 30, "1", "number of cells of equal width", lo=1, hi=10**6),
+        "origin_lon": Key("float", None, "degrees_east", "longitude of x = 0 (None: no lon/lat output)",
+                          lo=-180.0, hi=180.0, nullable=True),
+        "origin_lat": Key("float", None, "degrees_north", "latitude of x = 0", lo=-90.0, hi=90.0,
+                          nullable=True),
+        "bearing": Key("float", None, "degree", "compass bearing of the +x direction (seaward edge to berm)",
+                       lo=0.0, hi=360.0, hi_open=True, nullable=True),
+    },
+    "initial": population_keys(10000, 40.0, 0.5, 10.0, 100.0, 0.6, 0.8, 0.05, "initial"),
+    "time": {
+        "dt": Key("float", 0.01, "time unit", "time step of the splitting", lo=0.0, lo_open=True),
+        "t_end": Key("float", 2.0, "time unit", "end time (rounded up to a whole number of steps)", lo=0.0,
+                     lo_open=True),
+        "splitting": Key("str", "strang", "-", "operator splitting of transport and abrasion",
+                         choices=("lie", "strang")),
+        "output_every": Key("int", 10, "steps", "steps between output times (t = 0 and t_end always)",
+                            lo=1, hi=10**9),
+    },
+    "output": {
+        "diagnostics": Key("str_list", list(DIAGNOSTICS), "-", "per-cell diagnostics to write (domain "
+                           "totals are always written)", choices=DIAGNOSTICS),
+        "length_bins": Key("int", 16, "1", "number of log-spaced length bins", lo=1, hi=1000),
+        "length_min": Key("float", 2.0, "mm", "lower edge of the first length bin (smaller: first bin)",
+                          lo=0.0, lo_open=True),
+        "length_max": Key("float", 512.0, "mm", "upper edge of the last length bin (larger: last bin)",
+                          lo=0.0, lo_open=True),
+        "shape_bins": Key("int", 10, "1", "bins of y1 and of y2 on (0, 1]", lo=1, hi=200),
+        "snapshot_times": Key("float_list", [], "time unit", "times of per-pebble snapshots (off if empty)",
+                              lo=0.0),
+        "complevel": Key("int", 4, "1", "zlib compression level of the netCDF variables", lo=0, hi=9),
+    },
+}
+
+_SECTION_DOCS = {
+    "domain": "The cross-shore transect.",
+    "initial": "The pebbles at t = 0 (x_max None: the domain length). Lengths below twice the sand "
+               "threshold over y1 are redrawn (the distributions are truncated at the sand threshold).",
+    "time": "Time stepping.",
+    "output": "What is written.",
+}
+#: where process sections go among the base sections (documentation order)
+_BEFORE = "time"
+
+
+def build_schema(classes: dict[str, type[Process]] | None = None) -> dict[str, Any]:
+    """The scene schema for the given process classes (name -> class; default: the shipped ones).
+
+    The ``processes`` key allows exactly these names; each class with
+    ``parameters`` contributes its section.
+
+    Raises
+    ------
+    ValueError
+        A malformed process declaration, or a section name taken twice.
+    """
+    classes = PROCESSES if classes is None else classes
+    check_declarations(classes)
+    out: dict[str, Any] = {}
+    for name, decl in BASE_SCHEMA.items():
+        if name == _BEFORE:
+            for cls in classes.values():
+                if not cls.parameters:
+                    continue
+                if cls.section in BASE_SCHEMA or cls.section in out:
+                    raise ValueError(f"process {cls.name!r}: section {cls.section!r} is already taken; choose "
+                                     f"another section name")
+                out[cls.section] = dict(cls.parameters)
+        out[name] = decl
+    p = BASE_SCHEMA["processes"]
+    out["processes"] = Key(p.type, p.default, p.unit, p.doc, choices=tuple(classes))
+    return out
+
+
+#: the schema of the shipped processes
+SCHEMA = build_schema()
+
+
+def section_doc(section: str, classes: dict[str, type[Process]] | None = None) -> str:
+    """The one-line description of a section (base or process)."""
+    for cls in (PROCESSES if classes is None else classes).values():
+        if cls.section == section and cls.parameters:
+            return cls.section_doc
+    return _SECTION_DOCS.get(section, "")
+
+
+def default_config(classes: dict[str, type[Process]] | None = None) -> dict:
+    """A deep copy of the full default scene."""
+    return defaults(SCHEMA if classes is None else build_schema(classes))
+
+
+def validate_config(cfg: dict, source: str = "<config>", *, processes: dict[str, type[Process]] | None = None) -> dict:
+    """Check a scene against the schema and return a new dict with every default filled.
+
+    Parameters
+    ----------
+    cfg : dict
+        Nested scene configuration (sections of keys, see :func:`schema_markdown`).
+        Missing keys and sections take their defaults.
+    source : str
+        Where the configuration came from (a file name); starts every error message.
+    processes : dict, optional
+        User process classes (name -> class) added to, or replacing, the shipped ones.
+
+    Returns
+    -------
+    dict
+        The validated configuration: every section and key present, values
+        converted to ``int``/``float``/``list``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the source, the dotted key, the value and the allowed range;
+        for an unknown key, the closest valid key.
+    """
+    classes = {**PROCESSES, **(processes or {})}
+    schema = SCHEMA if not processes else build_schema(classes)
+    if not isinstance(cfg, dict):
+        raise ConfigError(source, "", f"a scene must be a dict of sections; got {type(cfg).__name__}")
+    if cfg.get("accuracy") is not None:
+        # the level fills the numerical keys the scene does not set itself (explicit keys win),
+        # before the defaults are filled so that a written key is told apart from a default
+        schema["accuracy"].check(cfg["accuracy"], "accuracy", source)
+        try:
+            cfg = apply_level(cfg, "beach", time_step=lambda level, raw: beach_time_step(level, raw, schema))
+        except ConfigError as e:
+            raise ConfigError(source, e.key, str(e).split(": ", 2)[-1]) from None
+        except ValueError as e:
+            raise ConfigError(source, "accuracy", str(e)) from None
+    out = validate_sections(cfg, schema, source)
+    check_relations(out["processes"], classes, source)
+    _check_base(out, source)
+    for cls in classes.values():
+        if cls.parameters or cls.name in out["processes"]:
+            cls.check_config(out, source)
+    return out
+
+
+def beach_time_step(level: str | None, scene: dict, schema: dict | None = None) -> float:
+    """The level's ``time.dt`` for a raw beach scene (model time units).
+
+    The level's ``beach_dt`` was measured on scenes with ``abrasion.rate = 1``
+    and ``transport.restoring_rate = 5``. The two operators' dimensionless
+    steps are the box time per step ``rate * dt`` and the transport's
+    ``restoring_rate * dt``, so the step is capped to keep both at most what
+    was measured: ``dt = min(beach_dt, beach_dt / rate, beach_kdt / restoring_rate)``
+    (a term only when the scene runs that process, the null-point law for
+    the transport term; keys the scene does not set take the schema's
+    defaults of ``schema``, by default :data:`SCHEMA`). It is never enlarged.
+    """
+    level = DEFAULT_LEVEL if level is None else level
+    check_choice(level, "accuracy", LEVEL_NAMES)
+    lv = LEVELS[level]
+    schema = SCHEMA if schema is None else schema
+
+    def get(sec, key):
+        v = scene.get(sec, {}).get(key) if isinstance(scene.get(sec), dict) else None
+        return schema[sec][key].default if v is None else v
+
+    procs = scene.get("processes", schema["processes"].default)
+    dt = lv.beach_dt
+    if "abrasion" in procs:
+        rate = float(get("abrasion", "rate"))
+        if rate > 1.0:
+            dt = min(dt, lv.beach_dt / rate)
+    if "transport" in procs and get("transport", "law") == "null_point":
+        k = float(get("transport", "restoring_rate"))
+        if k > 0.0:
+            dt = min(dt, lv.beach_kdt / k)
+    return dt
+
+
+def _check_base(c: dict, source: str) -> None:
+    """Constraints between the model's own keys (each names the keys involved)."""
+    check_population(c, "initial", source, c["domain"]["length"])
+    o = c["output"]
+    if not o["length_min"] < o["length_max"]:
+        raise ConfigError(source, "output.length_max", f"must exceed output.length_min = {o['length_min']!r}; "
+                          f"got {o['length_max']!r}")
+    d = c["domain"]
+    geo = [d["origin_lon"], d["origin_lat"], d["bearing"]]
+    if any(v is None for v in geo) and any(v is not None for v in geo):
+        raise ConfigError(source, "domain.origin_lon", f"give origin_lon, origin_lat and bearing together, or "
+                          f"none; got {geo!r}")
+    dt = c["time"]["dt"]
+    if c["time"]["t_end"] < dt:
+        raise ConfigError(source, "time.t_end", f"must be >= time.dt = {dt!r}; got {c['time']['t_end']!r}")
+
+
+def schema_markdown(heading_level: int = 3, *, processes: dict[str, type[Process]] | None = None) -> str:
+    """Render the schema as Markdown: one table per section (top-level keys first).
+
+    Columns: key, type, default, unit, allowed, description. With
+    ``processes``, the user's process sections are included.
+    """
+    classes = {**PROCESSES, **(processes or {})}
+    schema = SCHEMA if not processes else build_schema(classes)
+    head = "#" * heading_level
+    top = [(n, v) for n, v in schema.items() if isinstance(v, Key)]
+    parts = [f"{head} Top level\n\n" + keys_table_markdown(top)]
+    for name, sec in schema.items():
+        if isinstance(sec, dict):
+            parts.append(f"{head} [{name}]\n\n{section_doc(name, classes)}\n\n"
+                         + keys_table_markdown(sec.items(), f"{name}."))
+    return "\n\n".join(parts) + "\n"

@@ -1,0 +1,245 @@
+"""Unified collisional + frictional flow F^u (eqs yf_box3D, zf_box3D) and pair steps.
+
+These compiled kernels are what every time-stepping code calls: the
+deterministic flows (`beachsim.box.integrate`), the multi-body process and the
+beach model. They combine :mod:`beachsim.box.collisional` and :mod:`beachsim.box.friction`
+and contain no equation of their own.
+
+State is a pebble's half-axes ``(u1, u2, u3)`` in mm. The rates are evaluated
+on the sorted box; when an integration stage produces an unsorted box the
+axes are relabelled (sorted) before the rates are taken, and every step
+returns a sorted box. In the exact flow no axis overtakes another (the planes
+``y1 = y2`` and ``y2 = 1`` are invariant or repelling, see
+``docs/box_equations.md``), so relabelling only ever undoes round-off or the
+overshoot of a large step.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+
+from beachsim.box.collisional import abrader_coefficients_kernel, collisional_rates_u
+from beachsim.box.friction import friction_rates_u
+
+_jit = numba.njit(cache=True)
+
+#: integer codes of the fixed-step schemes inside kernels
+SCHEMES = {"euler": 0, "rk4": 1}
+
+# status codes returned by the step kernels
+OK = 0
+STEP_TOO_LARGE = 1
+VANISHED = 2
+
+
+@_jit
+def sort3(a, b, c):
+    """Return ``(a, b, c)`` sorted ascending."""
+    if a > b:
+        a, b = b, a
+    if b > c:
+        b, c = c, b
+    if a > b:
+        a, b = b, a
+    return a, b, c
+
+
+@_jit
+def box_coefficients(v1, v2, v3):
+    """``(b, c)`` of an abrader given by its (any-order) half-axes, mm and mm^2."""
+    v1, v2, v3 = sort3(v1, v2, v3)
+    return abrader_coefficients_kernel(v1 / v3, v2 / v3, v3)
+
+
+@_jit
+def unified_rates_u(u1, u2, u3, b, c, nu_s, nu_r, law):
+    """F^u in half-axis form for a box abraded by coefficients ``(b, c)``.
+
+    The box is sorted first (relabelling); returns the rates of the sorted
+    half-axes, mm per unit time.
+    """
+    u1, u2, u3 = sort3(u1, u2, u3)
+    d1, d2, d3 = collisional_rates_u(u1, u2, u3, b, c)
+    f1, f2, f3 = friction_rates_u(law, u1, u2, u3, nu_s, nu_r)
+    return d1 + f1, d2 + f2, d3 + f3
+
+
+@_jit
+def unified_rates_any(u1, u2, u3, b, c, nu_s, nu_r, law):
+    """F^u for a box in any axis order; rates are returned in the given slots.
+
+    Collisional rates are symmetric in the axes; the friction law acts on the
+    sorted box and its rates are mapped back to the slots they came from (ties
+    keep slot order), so an integrator never needs to sort inside a stage.
+    """
+    d1, d2, d3 = collisional_rates_u(u1, u2, u3, b, c)
+    if law == 0 or (nu_s == 0.0 and nu_r == 0.0):
+        return d1, d2, d3
+    # slot indices of the smallest, middle and largest axis
+    i0, i1, i2 = 0, 1, 2
+    a0, a1, a2 = u1, u2, u3
+    if a0 > a1:
+        a0, a1, i0, i1 = a1, a0, i1, i0
+    if a1 > a2:
+        a1, a2, i1, i2 = a2, a1, i2, i1
+    if a0 > a1:
+        a0, a1, i0, i1 = a1, a0, i1, i0
+    f0, f1, f2 = friction_rates_u(law, a0, a1, a2, nu_s, nu_r)
+    # map the sorted friction rates back to their slots without allocating (hot path)
+    g1 = f0 if i0 == 0 else (f1 if i1 == 0 else f2)
+    g2 = f0 if i0 == 1 else (f1 if i1 == 1 else f2)
+    g3 = f0 if i0 == 2 else (f1 if i1 == 2 else f2)
+    return d1 + g1, d2 + g2, d3 + g3
+
+
+@_jit
+def max_relative_rate(u1, u2, u3, d1, d2, d3):
+    """``max_i |du_i| / u_i``: the inverse time scale that bounds a stable step."""
+    return max(abs(d1) / u1, abs(d2) / u2, abs(d3) / u3)
+
+
+@_jit
+def pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
+    """F^u of two pebbles abrading each other: ``(du1, du2, du3, dv1, dv2, dv3)``, mm per unit time."""
+    bu, cu = box_coefficients(u1, u2, u3)
+    bv, cv = box_coefficients(v1, v2, v3)
+    a1, a2, a3 = unified_rates_any(u1, u2, u3, bv, cv, nu_s, nu_r, law)
+    e1, e2, e3 = unified_rates_any(v1, v2, v3, bu, cu, nu_s, nu_r, law)
+    return a1, a2, a3, e1, e2, e3
+
+
+@_jit
+def _pair_step_k(u1, u2, u3, v1, v2, v3, k, dt, nu_s, nu_r, law, scheme):
+    """One step from the state with its already-evaluated rates ``k``."""
+    if scheme == 0:
+        n = (u1 + dt * k[0], u2 + dt * k[1], u3 + dt * k[2],
+             v1 + dt * k[3], v2 + dt * k[4], v3 + dt * k[5])
+    else:
+        h = 0.5 * dt
+        k2 = pair_rates(u1 + h * k[0], u2 + h * k[1], u3 + h * k[2],
+                       v1 + h * k[3], v2 + h * k[4], v3 + h * k[5], nu_s, nu_r, law)
+        k3 = pair_rates(u1 + h * k2[0], u2 + h * k2[1], u3 + h * k2[2],
+                       v1 + h * k2[3], v2 + h * k2[4], v3 + h * k2[5], nu_s, nu_r, law)
+        k4 = pair_rates(u1 + dt * k3[0], u2 + dt * k3[1], u3 + dt * k3[2],
+                       v1 + dt * k3[3], v2 + dt * k3[4], v3 + dt * k3[5], nu_s, nu_r, law)
+        w = dt / 6.0
+        n = (u1 + w * (k[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+             u2 + w * (k[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
+             u3 + w * (k[2] + 2 * k2[2] + 2 * k3[2] + k4[2]),
+             v1 + w * (k[3] + 2 * k2[3] + 2 * k3[3] + k4[3]),
+             v2 + w * (k[4] + 2 * k2[4] + 2 * k3[4] + k4[4]),
+             v3 + w * (k[5] + 2 * k2[5] + 2 * k3[5] + k4[5]))
+    a1, a2, a3 = sort3(n[0], n[1], n[2])
+    b1, b2, b3 = sort3(n[3], n[4], n[5])
+    return a1, a2, a3, b1, b2, b3
+
+
+@_jit
+def pair_step(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme):
+    """One step of two pebbles abrading each other (each the other's abrader).
+
+    Parameters
+    ----------
+    u1, u2, u3, v1, v2, v3 : float
+        Sorted half-axes of the two pebbles, mm.
+    dt : float
+        Time step (time units).
+    nu_s, nu_r : float
+        Sliding and rolling friction coefficients, mm per unit time.
+    law : int
+        Friction law code (``beachsim.box.friction.FRICTION_LAWS``).
+    scheme : int
+        0 explicit Euler (the paper's recursion, applied to the half-axes),
+        1 classical RK4.
+
+    Returns
+    -------
+    tuple
+        New sorted half-axes ``(u1, u2, u3, v1, v2, v3)``; may contain values
+        <= 0 if ``dt`` is too large (callers check with :func:`step_ok`, or use
+        :func:`pair_step_substepped`).
+    """
+    k = pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+    return _pair_step_k(u1, u2, u3, v1, v2, v3, k, dt, nu_s, nu_r, law, scheme)
+
+
+@_jit
+def _rate_of(u1, u2, u3, v1, v2, v3, k):
+    return max(max_relative_rate(u1, u2, u3, k[0], k[1], k[2]),
+               max_relative_rate(v1, v2, v3, k[3], k[4], k[5]))
+
+
+@_jit
+def pair_time_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law):
+    """Largest relative rate ``|du_i|/u_i`` of either pebble, 1 / time unit."""
+    k = pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+    return _rate_of(u1, u2, u3, v1, v2, v3, k)
+
+
+@_jit
+def _shrunk(a1, a2, a3, o1, o2, o3):
+    """Sorted box ``a`` is finite, positive and nowhere larger than the sorted box ``o``."""
+    ok = True
+    for new, old in ((a1, o1), (a2, o2), (a3, o3)):
+        if not (math.isfinite(new) and new > 0.0 and new <= old * (1.0 + 1e-12)):
+            ok = False
+    return ok
+
+
+@_jit
+def pair_step_substepped(u1, u2, u3, v1, v2, v3, dt, nu_s, nu_r, law, scheme, max_rel, max_sub, sand):
+    """Advance a pair by ``dt``, splitting it so no half-axis changes by more than ``max_rel``.
+
+    Sub-step lengths are ``min(remaining, max_rel / rate)`` with the rate of
+    :func:`pair_time_scale` re-evaluated before every sub-step (rates grow as
+    pebbles shrink); the rates used for the size of a sub-step are also its
+    first stage, so an un-split Euler step costs one evaluation. An RK4 sub-step whose
+    result has a non-positive, non-finite or growing half-axis is rejected and retried with
+    half the length (Euler sub-steps cannot fail so for ``max_rel < 1``: every rate is <= 0).
+
+    Returns
+    -------
+    tuple
+        ``(u1, u2, u3, v1, v2, v3, n_sub, status)``: new sorted half-axes, the
+        number of sub-steps taken and ``OK``; ``STEP_TOO_LARGE`` when more than
+        ``max_sub`` sub-steps would be needed (the state of the last completed
+        sub-step is returned); ``VANISHED`` as soon as either pebble's smallest
+        half-axis is below ``sand`` mm (the rest of ``dt`` is not taken: a
+        vanished pebble is sand and stops abrading).
+    """
+    t = 0.0
+    n_sub = 0
+    while t < dt:
+        k = pair_rates(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law)
+        rate = _rate_of(u1, u2, u3, v1, v2, v3, k)
+        remaining = dt - t
+        h = remaining
+        if rate * h > max_rel:
+            h = max_rel / rate
+        # RK4's later stages can overshoot where the first-stage estimate did not: a sub-step
+        # that makes an axis non-positive, non-finite or larger is rejected and halved
+        while True:
+            if n_sub >= max_sub:
+                return u1, u2, u3, v1, v2, v3, n_sub, STEP_TOO_LARGE
+            w = _pair_step_k(u1, u2, u3, v1, v2, v3, k, h, nu_s, nu_r, law, scheme)
+            n_sub += 1
+            if scheme == 0 or (_shrunk(w[0], w[1], w[2], u1, u2, u3) and _shrunk(w[3], w[4], w[5], v1, v2, v3)):
+                break
+            h *= 0.5
+        u1, u2, u3, v1, v2, v3 = w
+        if u1 < sand or v1 < sand:
+            return u1, u2, u3, v1, v2, v3, n_sub, VANISHED
+        t = t + h if h < remaining else dt
+    return u1, u2, u3, v1, v2, v3, n_sub, OK
+
+
+@_jit
+def step_ok(u1, u2, u3, o1, o2, o3, max_rel):
+    """True if the new box ``u`` is finite, positive and within ``max_rel`` of the old ``o``."""
+    for new, old in ((u1, o1), (u2, o2), (u3, o3)):
+        if not math.isfinite(new) or new <= 0.0:
+            return False
+        if abs(new - old) > max_rel * old:
+            return False
+    return True

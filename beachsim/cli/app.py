@@ -1,0 +1,151 @@
+"""The ``beachsim`` command line.
+
+::
+
+    beachsim run SCENE [--out FILE] [--seed N] [--set KEY=VALUE ...] [--quiet] [--plot]
+    beachsim validate SCENE [--set KEY=VALUE ...]
+    beachsim list
+    beachsim plot FILE.nc [--out DIR]
+    beachsim compare A.nc B.nc [...] [--labels ...] [--out DIR]
+    beachsim paper-figures [--out DIR] [--only NAME ...] [--quick]
+    beachsim schema [--experiment] [--process MODULE:CLASS] [--update-doc docs/scenarios.md]
+    beachsim pde --axes A1 A2 A3 (--abrader Z1 Z2 Z3 | --b B --c C) [...]
+
+``run``, ``validate`` and ``schema`` take ``--process MODULE:CLASS`` (repeatable):
+a user process class, which the scene may then list with its own section.
+
+Exit codes: 0 success, 2 invalid input (scene, override, file, arguments),
+1 anything else (including a run stopped by Ctrl-C or SIGTERM, which still
+leaves a readable file). Errors are one line on stderr; ``--debug`` shows the
+traceback. See ``docs/cli.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import traceback
+from pathlib import Path
+
+from beachsim import __version__
+from beachsim.cli import commands
+from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput
+from beachsim.cli.plugins import ProcessSpecError
+from beachsim.config.keys import ConfigError
+from beachsim.scenes import ScenarioError
+
+
+# ------------------------------------------------------------------ parser and main
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="beachsim", description="Pebble size and shape on shingle beaches "
+                                "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
+    p.add_argument("--version", action="version", version=f"beachsim {__version__}")
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def add_set(sp):
+        sp.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="override a scene key, e.g. --set abrasion.rate=2.0 (repeatable; validated)")
+        add_process(sp)
+
+    def add_process(sp):
+        sp.add_argument("--process", action="append", metavar="MODULE:CLASS",
+                        help="a user process class (a beachsim.beach.Process subclass) the scene may list, as "
+                             "an importable module or a .py file and the class name, e.g. "
+                             "my_processes.py:Wind (repeatable)")
+
+    r = sub.add_parser("run", help="validate and run a scene, writing netCDF")
+    r.add_argument("scene", help="shipped scene name (see 'beachsim list') or a TOML file")
+    r.add_argument("--out", help="output file (default outputs/<scene>.nc)")
+    r.add_argument("--seed", type=int, help="replace the scene's seed")
+    add_set(r)
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--plot", action="store_true", help="also write the run's figures")
+    r.add_argument("--figures", help="directory of the --plot figures (default: figures/ next to the output)")
+    r.set_defaults(func=commands.cmd_run)
+
+    v = sub.add_parser("validate", help="check a scene without running it")
+    v.add_argument("scene")
+    add_set(v)
+    v.set_defaults(func=commands.cmd_validate)
+
+    ls = sub.add_parser("list", help="the shipped scenes, one line each")
+    ls.set_defaults(func=commands.cmd_list)
+
+    pl = sub.add_parser("plot", help="figures of an output file")
+    pl.add_argument("file", help="a netCDF file written by 'beachsim run'")
+    pl.add_argument("--out", help="output directory (default: figures/ next to the file)")
+    pl.set_defaults(func=commands.cmd_plot)
+
+    c = sub.add_parser("compare", help="several beach runs side by side")
+    c.add_argument("files", nargs="+", metavar="FILE.nc")
+    c.add_argument("--labels", nargs="+", help="one label per file (default: the file names)")
+    c.add_argument("--out", help="output directory (default outputs/figures)")
+    c.set_defaults(func=commands.cmd_compare)
+
+    pf = sub.add_parser("paper-figures", help="regenerate the paper's figures")
+    pf.add_argument("--out", default=str(Path("outputs") / "figures"), help="output directory")
+    pf.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (e.g. fig1 fig5a)")
+    pf.add_argument("--quick", action="store_true", help="smaller multi-body runs (fewer seeds and steps)")
+    pf.set_defaults(func=commands.cmd_paper_figures)
+
+    pd = sub.add_parser("pde", help="Bloore's PDE vs the box equations on one ellipsoid")
+    pd.add_argument("--axes", nargs=3, type=float, required=True, metavar=("A1", "A2", "A3"),
+                    help="ellipsoid semi-axes, mm")
+    pd.add_argument("--abrader", nargs=3, type=float, metavar=("Z1", "Z2", "Z3"),
+                    help="abrader box: ratios z1 <= z2 <= 1 and size z3 (mm)")
+    pd.add_argument("--b", type=float, help="Bloore coefficient b (mm), with --c")
+    pd.add_argument("--c", type=float, help="Bloore coefficient c (mm^2), with --b")
+    pd.add_argument("--nu-s", type=float, default=0.0, help="sliding friction (mm per time unit)")
+    pd.add_argument("--nu-r", type=float, default=0.0, help="rolling friction (mm per time unit)")
+    pd.add_argument("--law", choices=["friction10", "friction_multi"], default=None)
+    pd.add_argument("--n", type=float, default=None, help="friction exponent of the PDE law")
+    pd.add_argument("--degree", type=int, default=32, help="spherical-harmonic degree L (16 to 64)")
+    pd.add_argument("--dt-factor", type=float, default=0.01, help="time-step parameter")
+    pd.add_argument("--stop-fraction", type=float, default=0.02, help="stop at this fraction of the size")
+    pd.add_argument("--out", default=str(Path("outputs") / "pde"), help="output directory")
+    pd.set_defaults(func=commands.cmd_pde)
+
+    s = sub.add_parser("schema", help="print the scene schema as Markdown")
+    s.add_argument("--experiment", action="store_true", help="the experiment-scene schema instead")
+    add_process(s)
+    s.add_argument("--update-doc", metavar="FILE", help="rewrite the generated blocks of FILE "
+                   "(docs/scenarios.md) from the schemas and the shipped scenes")
+    s.set_defaults(func=commands.cmd_schema)
+    return p
+
+
+def _is_invalid_input(e: BaseException) -> bool:
+    return isinstance(e, (InvalidInput, ScenarioError, ConfigError, ProcessSpecError))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``beachsim`` console script; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2
+        return int(e.code or 0)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # output piped into e.g. head: not an error worth a message
+        sys.stdout = open(os.devnull, "w")
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        print("beachsim: aborted", file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return EXIT_ERROR
+    except Exception as e:  # noqa: BLE001 - the CLI's one place that turns errors into exit codes
+        code = EXIT_INVALID if _is_invalid_input(e) else EXIT_ERROR
+        if args.debug:
+            traceback.print_exc()
+        kind = "invalid input" if code == EXIT_INVALID else "error"
+        msg = " ".join(str(e).split()) or type(e).__name__
+        print(f"beachsim: {kind}: {msg}" + ("" if args.debug else "  (--debug shows the traceback)"
+                                            if code == EXIT_ERROR else ""), file=sys.stderr)
+        return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

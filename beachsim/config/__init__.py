@@ -1,0 +1,1 @@
+"""Configuration: key declarations, value checks, option lists and accuracy levels (the bottom layer)."""

@@ -1,0 +1,111 @@
+"""Scene files: where the shipped scenes are, reading TOML with line-numbered errors, comments, key lines."""
+from __future__ import annotations
+
+import difflib
+import os
+import re
+import tomllib
+from pathlib import Path
+
+#: the directory of the shipped scenes (repository root); ``BEACHSIM_SCENARIOS`` overrides it
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+
+
+class ScenarioError(ValueError):
+    """An invalid scene: unreadable or malformed file, bad key or value, bad override."""
+
+
+def scenario_dir() -> Path:
+    """Directory of the shipped scenes (``$BEACHSIM_SCENARIOS`` if set)."""
+    env = os.environ.get("BEACHSIM_SCENARIOS")
+    return Path(env) if env else SCENARIO_DIR
+
+
+def shipped_scenes() -> list[str]:
+    """Names of the shipped scenes, sorted."""
+    d = scenario_dir()
+    return sorted(p.stem for p in d.glob("*.toml")) if d.is_dir() else []
+
+
+def resolve_scene(scene: str | os.PathLike) -> Path:
+    """Path of a scene given as a file path or as the name of a shipped scene.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the closest shipped scene when neither exists.
+    """
+    p = Path(scene)
+    if p.is_file():
+        return p
+    if p.suffix == "" and p.parent == Path("."):
+        cand = scenario_dir() / f"{p.name}.toml"
+        if cand.is_file():
+            try:  # shorter messages: relative to the working directory when inside it
+                return cand.relative_to(Path.cwd())
+            except ValueError:
+                return cand
+    names = shipped_scenes()
+    close = difflib.get_close_matches(p.stem, names, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise ScenarioError(f"scene {str(scene)!r} is neither a file nor a shipped scene (shipped: "
+                        f"{', '.join(names) or 'none'}){hint}")
+
+
+def read_toml(path: str | os.PathLike) -> dict:
+    """Parse a TOML file; a malformed file raises :class:`ScenarioError` with ``file:line:column``."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ScenarioError(f"{p}: cannot read scene file: {e.strerror or e}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        msg = str(e)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+        if m:
+            line, col = int(m.group(1)), int(m.group(2))
+            what = msg[:m.start()].strip()
+            src = text.splitlines()[line - 1].strip() if 0 < line <= len(text.splitlines()) else ""
+            raise ScenarioError(f"{p}:{line}:{col}: malformed TOML: {what}" +
+                                (f" in {src!r}" if src else "")) from None
+        raise ScenarioError(f"{p}: malformed TOML: {msg}") from None
+
+
+def describe(path: str | os.PathLike) -> str:
+    """The one-line description of a scene: its first comment line (without ``#``)."""
+    try:
+        for line in Path(path).read_text(encoding="utf-8").splitlines():
+            s = line.strip()
+            if s.startswith("#"):
+                return s.lstrip("#").strip()
+            if s:
+                break
+    except OSError:
+        pass
+    return ""
+
+
+def key_line(path: str | os.PathLike, dotted: str) -> int | None:
+    """Line number where ``dotted`` (``section.key``) is set in a simple TOML file, if found."""
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+    except OSError:
+        return None
+    parts = dotted.split(".")
+    table: list[str] = []
+    for n, line in enumerate(lines, 1):
+        s = line.split("#", 1)[0].strip()
+        h = re.fullmatch(r"\[\[?\s*([^\]]+?)\s*\]\]?", s)
+        if h:
+            table = [t.strip().strip('"') for t in h.group(1).split(".")]
+            if table == parts:
+                return n
+            continue
+        m = re.match(r'("?[A-Za-z0-9_\-.]+"?)\s*=', s)
+        if m:
+            full = table + [t.strip().strip('"') for t in m.group(1).split(".")]
+            if full == parts:
+                return n
+    return None

@@ -1,0 +1,194 @@
+"""Scene files: TOML reading, ``--set`` overrides, validation, and the paper's experiments.
+
+A *scene* is a TOML file in ``scenarios/`` (read with :mod:`tomllib`). Two
+kinds exist:
+
+* **beach scenes** (the default): the configuration of the agent-based beach
+  model, validated by :func:`beachsim.beach.schema.validate_config` (the
+  model's one declarative schema) and run by :class:`beachsim.beach.Beach`;
+* **experiment scenes**: a top-level ``[experiment]`` table naming one of the
+  paper's deterministic or multi-body experiments (``kind`` in
+  :data:`EXPERIMENT_KINDS`), validated by :data:`EXPERIMENT_SCHEMA` here.
+
+Errors are :class:`ScenarioError` (a ``ValueError``) whose one-line message
+names the file, and the line for malformed TOML; the schema's errors name
+the dotted key, the value and the allowed range, and for unknown keys the
+closest valid key. Nothing is run or written before a scene validates.
+
+Command-line overrides ``KEY=VALUE`` (``abrasion.nu_s=2.0``) are parsed as
+TOML values (a bare word that is not valid TOML is taken as a string, so
+``friction.law=friction_multi`` works without quotes) and the result goes
+through the same validation, with the override named in the message.
+"""
+from __future__ import annotations
+
+import copy
+import os
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from beachsim.beach.schema import beach_time_step, validate_config
+from beachsim.config.accuracy import apply_level
+from beachsim.scenes.experiment_schema import EXPERIMENT_TARGETS, validate_experiment
+from beachsim.scenes.files import ScenarioError, describe, key_line, read_toml, resolve_scene, scenario_dir, \
+    shipped_scenes
+from beachsim.scenes.overrides import apply_override
+
+
+@dataclass
+class Scene:
+    """A validated scene.
+
+    Attributes
+    ----------
+    name : str
+        Scene name (file stem), used for default output names.
+    path : Path or None
+        The TOML file (None for a scene built from a dict).
+    kind : str
+        ``"beach"`` or the experiment kind.
+    config : dict
+        The validated configuration with defaults filled in.
+    overrides : list of str
+        The ``KEY=VALUE`` overrides applied, in order.
+    description : str
+        One line from the file's leading comment.
+    processes : dict
+        User process classes (name -> class) the beach scene was validated with
+        (run it with ``Beach(scene.config, processes=scene.processes)``).
+    """
+
+    name: str
+    path: Path | None
+    kind: str
+    config: dict
+    overrides: list[str] = field(default_factory=list)
+    description: str = ""
+    processes: dict = field(default_factory=dict)
+
+
+def scene_kind(raw: Mapping) -> str:
+    """``"beach"`` or the experiment kind named in ``[experiment]``."""
+    exp = raw.get("experiment")
+    if isinstance(exp, Mapping):
+        return str(exp.get("kind", "?"))
+    return "beach"
+
+
+def _validate(raw: dict, source: str, path: Path | None, processes=None) -> tuple[str, dict]:
+    kind = scene_kind(raw)
+    try:
+        if kind == "beach":
+            return kind, validate_config(raw, source, processes=processes)
+        return kind, validate_experiment(raw, source)
+    except ScenarioError:
+        raise
+    except ValueError as e:
+        # the schema's ConfigError names the dotted key; add the line where the file sets it
+        msg = str(e)
+        key = getattr(e, "key", None)
+        if path is not None and key:
+            line = key_line(path, re.sub(r"\[\d+\]$", "", key))
+            if line is not None:
+                msg = f"{msg} (line {line})"
+        raise ScenarioError(msg) from e
+
+
+def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = (), *, seed: int | None = None,
+               name: str | None = None, processes: dict | None = None) -> Scene:
+    """Read, override and validate a scene; nothing is run or written.
+
+    Parameters
+    ----------
+    scene : str, path or mapping
+        A shipped scene name, a TOML file, or an already-parsed configuration.
+    overrides : iterable of str
+        ``KEY=VALUE`` strings applied in order, each validated.
+    seed : int, optional
+        Replaces the scene's seed (``seed`` key).
+    name : str, optional
+        Scene name (default: the file stem, or ``"scene"`` for a mapping).
+    processes : dict, optional
+        User process classes (name -> class) a beach scene may list, with
+        their parameter sections (:class:`beachsim.beach.Process`).
+
+    Raises
+    ------
+    ScenarioError
+        One-line message naming the file (and line) or override, the key, the
+        value and the allowed range.
+    """
+    if isinstance(scene, Mapping):
+        path, raw, src = None, copy.deepcopy(dict(scene)), name or "<config>"
+        name = name or "scene"
+        desc = ""
+    else:
+        path = resolve_scene(scene)
+        raw, src = read_toml(path), str(path)
+        name = name or path.stem
+        desc = describe(path)
+    kind, cfg = _validate(raw, src, path, processes)
+    ovs = list(overrides)
+    if seed is not None:
+        ovs.append(f"{_seed_key(kind)}={int(seed)}")
+    if ovs:
+        # validate once after all overrides (one alone may be inconsistent, e.g. a law before its
+        # coefficients); an error on an overridden key names that override
+        for ov in ovs:
+            raw = apply_override(raw, ov)
+        try:
+            kind, cfg = _validate(raw, f"{src} with --set {' --set '.join(ovs)}", None, processes)
+        except ScenarioError as e:
+            key = getattr(e.__cause__, "key", None) or _error_key(str(e))
+            mine = [ov for ov in ovs if key and re.match(re.escape(ov.split("=", 1)[0].strip()) + r"($|[.\[])", key)]
+            if mine:
+                raise ScenarioError(str(e).replace(f"with --set {' --set '.join(ovs)}", f"with --set {mine[-1]}")) \
+                    from e.__cause__
+            raise
+    return Scene(name=name, path=path, kind=kind, config=cfg, overrides=ovs, description=desc,
+                 processes=dict(processes or {}))
+
+
+def _error_key(msg: str) -> str | None:
+    # "<source>: <dotted key>: <message>" (the form of every schema error)
+    parts = msg.split(": ")
+    return parts[1] if len(parts) > 2 and re.fullmatch(r"[A-Za-z0-9_.\-\[\]]+", parts[1]) else None
+
+
+def _seed_key(kind: str) -> str:
+    return "seed" if kind == "beach" else "experiment.seed"
+
+
+def list_scenes() -> list[tuple[str, str, str]]:
+    """``(name, kind, description)`` of every shipped scene (kind from the file, not validated)."""
+    out = []
+    for name in shipped_scenes():
+        p = scenario_dir() / f"{name}.toml"
+        try:
+            kind = scene_kind(read_toml(p))
+        except ScenarioError:
+            kind = "invalid"
+        out.append((name, kind, describe(p)))
+    return out
+
+
+# ------------------------------------------------------------------ configuration in output files
+
+
+def apply_to_scene(scene: dict) -> dict:
+    """Fill a raw scene's numerical settings from its ``accuracy`` key (beach or experiment scene).
+
+    The target is the scene's kind: a beach scene's ``time.dt`` is
+    :func:`beachsim.beach.schema.beach_time_step`; an experiment scene's keys
+    are those of its kind (:data:`beachsim.scenes.experiment_schema.EXPERIMENT_TARGETS`).
+    Explicit keys win; a scene without ``accuracy`` is returned unchanged (a copy).
+    """
+    kind = scene_kind(scene) if isinstance(scene, Mapping) else None
+    if kind == "beach":
+        return apply_level(scene, "beach", time_step=beach_time_step)
+    if kind not in EXPERIMENT_TARGETS:
+        raise ValueError(f"experiment.kind must be one of {sorted(EXPERIMENT_TARGETS)} for an accuracy level; "
+                         f"got {kind!r}")
+    return apply_level(scene, EXPERIMENT_TARGETS[kind])

@@ -1,0 +1,59 @@
+"""Command-line overrides ``KEY=VALUE`` of a scene, parsed as TOML values.
+
+A bare word that is not valid TOML is taken as a string, so
+``friction.law=friction_multi`` works without quotes.
+"""
+from __future__ import annotations
+
+import copy
+import re
+import tomllib
+from collections.abc import Mapping
+from typing import Any
+
+from beachsim.scenes.files import ScenarioError
+
+
+def parse_override(expr: str) -> tuple[list[str], Any]:
+    """Split ``"section.key=VALUE"`` into the key path and the TOML-parsed value.
+
+    Raises
+    ------
+    ScenarioError
+        If there is no ``=`` or the key is empty or malformed.
+    """
+    if "=" not in expr:
+        raise ScenarioError(f"--set {expr!r}: expected KEY=VALUE, e.g. abrasion.nu_s=2.0")
+    key, raw = expr.split("=", 1)
+    key = key.strip()
+    parts = key.split(".")
+    if not key or any(not re.fullmatch(r"[A-Za-z0-9_\-]+", p) for p in parts):
+        raise ScenarioError(f"--set {expr!r}: KEY must be dotted names like abrasion.nu_s; got {key!r}")
+    raw = raw.strip()
+    if raw == "":
+        raise ScenarioError(f"--set {expr!r}: missing VALUE after '='")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_\-]*", raw):
+            value = raw  # a bare word: a string choice such as a law name
+        else:
+            raise ScenarioError(f"--set {expr!r}: VALUE {raw!r} is not a TOML value (numbers, true/false, "
+                                f"\"strings\", [arrays])") from None
+    return parts, value
+
+
+def apply_override(cfg: Mapping, expr: str) -> dict:
+    """A deep copy of ``cfg`` with one ``KEY=VALUE`` override applied (sections created as needed)."""
+    parts, value = parse_override(expr)
+    out = copy.deepcopy(dict(cfg))
+    node = out
+    for k, p in enumerate(parts[:-1]):
+        nxt = node.get(p)
+        if nxt is None:
+            nxt = node[p] = {}
+        elif not isinstance(nxt, dict):
+            raise ScenarioError(f"--set {expr!r}: {'.'.join(parts[:k + 1])!r} is a value, not a section")
+        node = nxt
+    node[parts[-1]] = value
+    return out
