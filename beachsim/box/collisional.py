@@ -20,7 +20,7 @@ Two forms of the same flow live here:
   exact there. The analysis (`beachsim.box.flows`) uses this form.
 
 ``docs/box_equations.md`` derives one form from the other and
-``tests/test_box_kernels.py`` checks that they agree.
+``tests/box/test_box_kernels.py`` checks that they agree.
 
 Every function is a numba ``njit`` kernel; the branch-free ones are also
 called through ``.py_func`` on numpy arrays by the vectorised wrappers, so the

@@ -15,7 +15,7 @@ evaluated at the vertices of an ellipsoid (``R = u_i``, ``R_min = u1``,
 ``R_max = u3``) the speeds above tend to the box speeds there, e.g. for
 friction10 ``(nu_s + nu_r) y1``, ``nu_r y2`` and ``0`` on the three axes,
 with corrections ``O(y1^n)``, ``O((y1/y2)^n)``, ``O(y2^n)``
-(``tests/test_pde_friction.py`` checks this limit against
+(``tests/pde/test_pde_friction.py`` checks this limit against
 ``beachsim.box.friction.friction_rates_u``). One small function per law; the
 integer law codes are those of ``beachsim.box.friction.FRICTION_LAWS``.
 """

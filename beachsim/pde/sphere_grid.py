@@ -14,7 +14,7 @@ products) and the transforms every PDE right-hand side needs:
   ``(Lap f, H_tt - H_pp, 2 H_tp)``; the trace comes from ``-l (l + 1)`` and
   the trace-free part from the spin-2 synthesis with
   ``E_lm = -sqrt((l - 1) l (l + 1) (l + 2)) f_lm`` (the sign is ducc0's
-  spin-2 convention, fixed by ``tests/test_pde_grid.py`` against finite
+  spin-2 convention, fixed by ``tests/pde/test_pde_grid.py`` against finite
   differences).
 
 Coefficients are complex ``a_lm`` for ``m >= 0`` in ducc0/healpy order

@@ -14,7 +14,7 @@ is a division) and the rest explicitly, with ``D_ref = safety * d_max`` the
 largest linearised diffusivity on the grid at the start of the step
 (:class:`beachsim.pde.status.RhsInfo`). For the model problem
 ``u' = -a lambda u`` the scheme is stable for every step when
-``D_ref >= a`` (checked in ``tests/test_pde_stepping.py``). Degrees 0 and 1
+``D_ref >= a`` (checked in ``tests/pde/test_pde_stepping.py``). Degrees 0 and 1
 (size and translation) are not stabilised, so a sphere is advanced by the
 explicit second-order part alone.
 

@@ -5,6 +5,9 @@ import os
 import re
 from pathlib import Path
 
+from beachsim.beach.engine.diagnostics import output_table_markdown
+from beachsim.beach.engine.process import process_table_markdown, variables_table_markdown
+from beachsim.beach.processes import PROCESSES
 from beachsim.beach.schema import schema_markdown as beach_markdown
 from beachsim.scenes.experiment_schema import experiment_schema_markdown
 from beachsim.scenes.files import ScenarioError, scenario_dir
@@ -44,32 +47,51 @@ def shipped_scenes_markdown() -> str:
     return "\n".join(rows) + "\n"
 
 
-#: generated blocks of docs/scenarios.md: name -> generator
+def _beach_processes() -> str:
+    return process_table_markdown(list(PROCESSES.values()))
+
+
+#: generated blocks of docs/scenarios.md and docs/beach_model.md: name -> generator
 DOC_BLOCKS = {
     "shipped_scenes": shipped_scenes_markdown,
     "beach_schema": lambda: schema_markdown(heading_level=3),
     "experiment_schema": lambda: schema_markdown(experiment=True, heading_level=3),
+    "beach_processes": _beach_processes,
+    "beach_variables": variables_table_markdown,
+    "beach_output": output_table_markdown,
 }
 
 
 def update_doc(path: str | os.PathLike, *, check: bool = False) -> bool:
-    """Rewrite the generated blocks of a Markdown file (``docs/scenarios.md``) from the schemas.
+    """Rewrite the generated blocks of a Markdown file (``docs/scenarios.md``, ``docs/beach_model.md``).
 
     A block is the text between ``<!-- generated: NAME -->`` and
     ``<!-- end generated: NAME -->`` for NAME in :data:`DOC_BLOCKS`; the rest
     of the file (the hand-written parts) is kept. Returns True when the file
     changed (or, with ``check``, would change; then nothing is written).
+
+    Raises
+    ------
+    ScenarioError
+        If the file holds no block, or a block's end marker is missing.
     """
     p = Path(path)
     text = p.read_text(encoding="utf-8")
     new = text
+    found = 0
     for name, make in DOC_BLOCKS.items():
         begin, end = f"<!-- generated: {name} -->", f"<!-- end generated: {name} -->"
-        if begin not in new or end not in new:
-            raise ScenarioError(f"{p}: missing the markers {begin} ... {end}")
+        if begin not in new:
+            continue
+        if end not in new:
+            raise ScenarioError(f"{p}: {begin} has no matching {end}")
+        found += 1
         head, rest = new.split(begin, 1)
         _, tail = rest.split(end, 1)
         new = f"{head}{begin}\n\n{make().strip()}\n\n{end}{tail}"
+    if not found:
+        raise ScenarioError(f"{p}: missing the markers <!-- generated: NAME --> ... <!-- end generated: NAME --> "
+                            f"(NAME one of {', '.join(DOC_BLOCKS)})")
     if new != text and not check:
         p.write_text(new, encoding="utf-8")
     return new != text

@@ -36,7 +36,7 @@ EXPERIMENT_SCHEMA: dict[str, dict[str, Key]] = {
     "experiment": {
         "kind": Key("str", None, "-", "which experiment", choices=tuple(EXPERIMENT_KINDS), required=True),
         "title": Key("str", "", "-", "title of the run (netCDF global attribute)"),
-        "seed": Key("int", 0, "1", "root seed of numpy's SeedSequence (sigma_sweep)", lo=0, hi=2.0 ** 63),
+        "seed": Key("int", 0, "1", "root seed of numpy's SeedSequence (sigma_sweep)", lo=0, hi=2**63 - 1),
         "method": Key("str", "DOP853", "-", "integrator of beachsim.box.flows", choices=ADAPTIVE_METHODS, kinds=_K_FLOW),
         "rtol": Key("float", 1e-10, "1", "relative tolerance of the integrator", lo=0.0, hi=1e-3, lo_open=True,
                        kinds=_K_FLOW),

@@ -55,18 +55,20 @@ def test_explicit_settings_win_and_none_means_not_given(level, dt, scheme, mr):
 
 
 @pytest.mark.parametrize("args, kw, match", [
-    (("precise",), {}, r"accuracy must be one of \['balanced', 'fast', 'reference'\]; got 'precise'"),
-    (("fast", "pde"), {}, "target must be one of"),
+    (("precise",), {}, r"accuracy is not an allowed choice; got 'precise'; allowed: one of 'fast', 'balanced', "
+                       r"'reference'"),
+    (("fast", "pde"), {}, "target is not an allowed choice"),
     (("fast", "markov"), {"splitting": "lie"}, r"'splitting' is not a setting .* allowed keys"),
-    (("fast", "markov"), {"dt": -1.0}, r"dt must be a finite number in \(0, inf\); got -1.0"),
-    (("fast", "markov"), {"dt": float("nan")}, r"dt must be a finite number in \(0, inf\); got nan"),
-    (("fast", "beach"), {"time.dt": "0.1"}, "time.dt must be a number; got '0.1'"),
-    (("fast", "markov"), {"dt": True}, "dt must be a number"),
-    (("fast", "markov"), {"scheme": "rk45"}, "scheme must be one of"),
-    (("fast", "markov"), {"max_rel_change": 1.0}, r"max_rel_change must be in \(0.0, 1.0\)"),
-    (("fast", "beach"), {"time.splitting": "yoshida"}, "time.splitting must be one of"),
-    (("fast", "flows"), {"rtol": 0.1}, r"rtol must be in \(0.0, 0.001\]"),
-    (("fast", "flows"), {"method": "Euler"}, "method must be one of"),
+    (("fast", "markov"), {"dt": -1.0}, r"dt: is below the allowed range; got -1.0; allowed: \(0, inf\)"),
+    (("fast", "markov"), {"dt": float("nan")}, r"dt: must be finite; got nan"),
+    (("fast", "beach"), {"time.dt": "0.1"}, "time.dt: must be a number; got '0.1'"),
+    (("fast", "markov"), {"dt": True}, "dt: must be a number"),
+    (("fast", "markov"), {"scheme": "rk45"}, r"scheme: is not an allowed choice \(did you mean 'rk4'\?\)"),
+    (("fast", "markov"), {"max_rel_change": 1.0}, r"max_rel_change: is above the allowed range; got 1.0; "
+                                                   r"allowed: \(0, 1\)"),
+    (("fast", "beach"), {"time.splitting": "yoshida"}, "time.splitting: is not an allowed choice"),
+    (("fast", "flows"), {"rtol": 0.1}, r"rtol: is above the allowed range; got 0.1; allowed: \(0, 0.001\]"),
+    (("fast", "flows"), {"method": "Euler"}, "method: is not an allowed choice"),
 ])
 def test_bad_level_key_or_value_is_a_value_error_naming_it(args, kw, match):
     with pytest.raises(ValueError, match=match):

@@ -7,7 +7,7 @@ removes material; the process keeps no sand, so "conservation" here is
 monotone loss), and the population bookkeeping. Where the method has an
 order it is checked: the process's weak error against its dt -> 0 limit
 (:func:`beachsim.multibody.mean_field.mean_field_limit`) is first order in dt (the N = 2
-orders are in ``tests/test_markov.py``).
+orders are in ``tests/multibody/test_multibody_process.py``).
 """
 from __future__ import annotations
 

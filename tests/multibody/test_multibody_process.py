@@ -39,7 +39,7 @@ def _pop(n=6, seed=0):
     (dict(n_steps=2.5), "n_steps"),
     (dict(dt_mode="adaptive"), "dt_mode"),
     (dict(draw="nearest"), "draw"),
-    (dict(draw="correlated", r=1.5), r"r must be in \[0.0, 1.0\]"),
+    (dict(draw="correlated", r=1.5), r"r is above the allowed range; got 1.5; allowed: \[0, 1\]"),
     (dict(r=0.5), "draw='correlated'"),
     (dict(draw="sigma"), "needs sigma"),
     (dict(sigma=-1.0), "sigma"),

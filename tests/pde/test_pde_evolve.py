@@ -217,7 +217,7 @@ def test_low_degree_warns_about_the_spectral_tail():
     (dict(b=0.1, c=0.01, nu_s=1.0), "law must be"),
     (dict(b=0.1, c=0.01, nu_r=1.0, law="friction10"), "n .*required"),
     (dict(b=0.1, c=0.01, nu_r=1.0, law="friction10", n=-2), "n must be"),
-    (dict(b=0.1, c=0.01, law="magic"), "law must be one of"),
+    (dict(b=0.1, c=0.01, law="magic"), "law is not an allowed choice"),
     (dict(b=0.1, c=0.01, degree=2), "degree"),
     (dict(b=0.1, c=0.01, degree=16.5), "degree"),
     (dict(b=0.1, c=0.01, representation="mesh"), "representation"),
