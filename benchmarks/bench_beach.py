@@ -117,12 +117,12 @@ def _pure(f, overrides=None, _memo=None):
 
 
 def _time_python(n, friction, steps=2):
-    from beachsim.beach.processes.abrasion import _pair_and_abrade, bucket_by_cell
-    from beachsim.beach.processes.transport import _transport_kernel
+    from beachsim.beach.processes.abrasion import pair_and_abrade, bucket_by_cell
+    from beachsim.beach.processes.transport import random_walk_step
 
     ctx, procs, state = _built(_scene(n, friction, n_cells=10))
     T, A = procs["transport"], procs["abrasion"]
-    tk, bk, ak = _pure(_transport_kernel), _pure(bucket_by_cell), _pure(_pair_and_abrade)
+    tk, bk, ak = _pure(random_walk_step), _pure(bucket_by_cell), _pure(pair_and_abrade)
     p = A.params
     dt = 0.01
     idx = np.zeros(state.capacity, dtype=np.int64)
@@ -213,10 +213,10 @@ Beach(cfg).run()
 t3 = time.perf_counter()
 Beach(dict(cfg, processes=["transport", "export"])).run()  # the compaction kernel (no abrasion step)
 from beachsim.beach import abrasion, diagnostics, state, transport
-kernels = {"transport._transport_kernel": transport._transport_kernel,
+kernels = {"transport.random_walk_step": transport.random_walk_step,
            "transport.export_seaward": transport.export_seaward,
-           "abrasion.bucket_by_cell": abrasion.bucket_by_cell, "abrasion._pair_and_abrade": abrasion._pair_and_abrade,
-           "diagnostics._accumulate": diagnostics._accumulate, "state.cells_of": state.cells_of,
+           "abrasion.bucket_by_cell": abrasion.bucket_by_cell, "abrasion.pair_and_abrade": abrasion.pair_and_abrade,
+           "diagnostics.accumulate_statistics": diagnostics.accumulate_statistics, "state.cells_of": state.cells_of,
            "state.compact": state.compact}
 print(json.dumps({"import": t1 - t0, "first_run": t2 - t1, "second_run": t3 - t2,
                   "signatures": {k: len(v.signatures) for k, v in kernels.items()}}))

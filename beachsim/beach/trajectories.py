@@ -4,7 +4,7 @@
 :meth:`beachsim.beach.Beach.run` dataset into ``(time, pebble)`` arrays with
 the variables :func:`beachsim.multibody.process.simulate` returns (``y1, y2, y3, tau``,
 ``final_*``, ``hard``, ``left_reason``), so the multi-body process's own
-convergence measure (:func:`beachsim.multibody.process.convergence_metric`, each pebble
+convergence measure (:func:`beachsim.multibody.measures.convergence_metric`, each pebble
 evaluated when its shape time reaches a given value) applies to the beach
 unchanged. A pebble missing from a later snapshot left the beach (ground to
 sand or exported) after its last snapshot; its ``final_*`` values are those of

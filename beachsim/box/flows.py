@@ -22,12 +22,13 @@ from beachsim.box.analysis import (  # noqa: F401  (re-exported public API)
 )
 from beachsim.box.friction import law_code
 from beachsim.box.integrate import (
-    ADAPTIVE_SCHEMES, FIXED_SCHEMES, MODES, ST_STEP_TOO_LARGE, STATUS_NAMES, StepTooLargeError,
+    FIXED_SCHEMES, MODES, ST_STEP_TOO_LARGE, STATUS_NAMES, StepTooLargeError,
     adaptive_integrate, fixed_step_integrate,
 )
 from beachsim.box.unified import box_coefficients
+from beachsim.config.options import FLOW_METHODS
 
-METHODS = tuple(FIXED_SCHEMES) + ADAPTIVE_SCHEMES
+METHODS = FLOW_METHODS
 
 VAR_ATTRS = {
     "u1": ("mm", "smallest half-axis of the pebble box"),

@@ -19,9 +19,10 @@ from __future__ import annotations
 import numba
 
 from beachsim.config.values import check_choice
+from beachsim.config.options import FRICTION_LAWS as LAW_NAMES
 
 #: law name -> integer code used inside compiled kernels
-FRICTION_LAWS = {"none": 0, "friction10": 1, "friction_multi": 2}
+FRICTION_LAWS = {name: code for code, name in enumerate(LAW_NAMES)}
 
 _jit = numba.njit(cache=True)
 

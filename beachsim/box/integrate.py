@@ -27,11 +27,12 @@ import numba
 import numpy as np
 
 from beachsim.box.unified import box_coefficients, max_relative_rate, pair_rates, sort3, unified_rates_any
+from beachsim.config.options import ADAPTIVE_METHODS, PAIR_SCHEMES
 
 _jit = numba.njit(cache=True)
 
-FIXED_SCHEMES = {"euler": 0, "rk4": 1}
-ADAPTIVE_SCHEMES = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+FIXED_SCHEMES = {name: code for code, name in enumerate(PAIR_SCHEMES)}
+ADAPTIVE_SCHEMES = ADAPTIVE_METHODS
 MODES = {"steady_state": 0, "self_dual": 1, "two_body": 2}
 
 # status codes of the compiled fixed-step loop

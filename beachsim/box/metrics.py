@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from beachsim.config.options import PAPER_FIXED_POINT
 
-def shape_distance(y1, y2, target=(0.5, 0.8)) -> float:
+
+def shape_distance(y1, y2, target=PAPER_FIXED_POINT) -> float:
     """Mean Euclidean distance of the finite ``(y1, y2)`` points to ``target`` in the Zingg plane.
 
     NaN entries (pebbles that have left) are ignored; NaN if none is left.

@@ -21,11 +21,12 @@ import numba
 
 from beachsim.box.collisional import abrader_coefficients_kernel, collisional_rates_u
 from beachsim.box.friction import friction_rates_u
+from beachsim.config.options import PAIR_SCHEMES
 
 _jit = numba.njit(cache=True)
 
 #: integer codes of the fixed-step schemes inside kernels
-SCHEMES = {"euler": 0, "rk4": 1}
+SCHEMES = {name: code for code, name in enumerate(PAIR_SCHEMES)}
 
 # status codes returned by the step kernels
 OK = 0

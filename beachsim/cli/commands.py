@@ -5,7 +5,6 @@ raises :class:`InvalidInput` (exit 2), see :mod:`beachsim.cli.app`.
 """
 from __future__ import annotations
 
-import math
 import os
 import signal
 import sys

@@ -31,11 +31,13 @@ from beachsim.box.analysis import loitering_sizes
 from beachsim.box.collisional import abrader_coefficients
 from beachsim.box.friction import law_code
 from beachsim.box.integrate import adaptive_integrate
-from beachsim.multibody.process import DEFAULT_SIGMA_RULE, TAU_EVAL, convergence_summary, simulate
+from beachsim.multibody.measures import convergence_summary
+from beachsim.multibody.process import DEFAULT_SIGMA_RULE, TAU_EVAL, simulate
 from beachsim.box.metrics import shape_distance
+from beachsim.config.options import PAPER_FIXED_POINT
 
 #: the self-dual fixed point of the frictional experiments (Fig. 5, 7, 8)
-TARGET = (0.5, 0.8)
+TARGET = PAPER_FIXED_POINT
 #: start of the segregation experiment: far from the target, inside the basin
 SEGREGATION_CENTER = (0.3, 0.6)
 #: settings of the segregation experiment (Fig. 8) used by tests and docs
@@ -250,7 +252,7 @@ def sigma_sweep(sigmas: Sequence[float] = SIGMAS, seeds: Sequence[int] = (0, 1, 
     """Convergence measure against sigma over seeds (``inf``: no omission).
 
     Returns a Dataset over ``(sigma, seed)`` with ``metric`` (the
-    :func:`beachsim.multibody.process.convergence_metric` at ``tau``), ``n_reached``,
+    :func:`beachsim.multibody.measures.convergence_metric` at ``tau``), ``n_reached``,
     ``n_vanished_before``, ``n_omitted_before`` and, as an attribute,
     ``deterministic`` (the same measure for the deterministic self-dual flow
     from the population's centre). Keyword arguments go to :func:`segregation_run`.

@@ -180,7 +180,7 @@ def mean_field_limit(y0, times, *, nu_s: float = 0.0, nu_r: float = 0.0, law: st
 def mean_field_convergence_metric(y0, *, tau: float = 0.3, nu_s: float = 0.0, nu_r: float = 0.0,
                                   law: str = "friction10", target=PAPER_FIXED_POINT, sand_size: float = 1e-3,
                                   n_times: int = 4001) -> dict:
-    """The ``dt -> 0`` limit of :func:`beachsim.multibody.process.convergence_summary` (uncorrelated, no omission).
+    """The ``dt -> 0`` limit of :func:`beachsim.multibody.measures.convergence_summary` (uncorrelated, no omission).
 
     Each pebble of :func:`mean_field_limit` is taken at the moment its own
     shape time reaches ``tau`` (time/mm; linear interpolation between

@@ -8,7 +8,7 @@ the critical coefficients of the fixed point (0.5, 0.8)) live on a beach
 that either sorts them (null-point transport, segregation number
 ``Pe = k L^2 / D``) or does not (no transport: every cell holds a mix of
 sizes). The measure is the multi-body process's own
-(:func:`beachsim.multibody.process.convergence_summary`: each pebble's distance to the
+(:func:`beachsim.multibody.measures.convergence_summary`: each pebble's distance to the
 fixed point when its own shape time reaches ``tau``), applied to the beach's
 snapshot trajectories (:func:`beachsim.beach.trajectories.trajectories`).
 

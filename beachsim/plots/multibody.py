@@ -14,7 +14,8 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from beachsim.multibody import experiments as mx
-from beachsim.multibody.process import DEFAULT_SIGMA_RULE, SIGMA_RULES, pebble_states_at_tau
+from beachsim.multibody.measures import pebble_states_at_tau
+from beachsim.multibody.process import DEFAULT_SIGMA_RULE, SIGMA_RULES
 from beachsim.plots.zingg import draw_zingg_frame
 
 __all__ = ["fig6a_uturn", "fig6b_nine_body", "fig7_splitting", "fig8_sigma_sweep", "sigma_rule_comparison",
@@ -104,7 +105,7 @@ def fig7_splitting(quick: bool = False) -> Figure:
     for p, name in ((0, "pebble 0 (smaller)"), (1, "pebble 1 (larger by 0.1 %)")):
         t1, t2 = mx._track(ds, p)
         ax.plot(t1, t2, lw=1.0, label=name)
-    ax.plot(*mx.TARGET, marker="*", color="m", ms=10, ls="none", label="fixed point (0.5, 0.8)")
+    ax.plot(*mx.TARGET, marker="*", color="m", ms=10, ls="none", label=f"fixed point {mx.TARGET}")
     ax.legend(fontsize=7, loc="upper left")
     ax.set_xlim(0.25, 1.01)
     ax.set_ylim(0.55, 1.01)

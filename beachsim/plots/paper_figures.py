@@ -11,6 +11,7 @@ coefficients, abrader sizes) so figures from different settings never
 overwrite each other.
 """
 from __future__ import annotations
+from beachsim.config.options import PAPER_FIXED_POINT
 
 import importlib
 import os
@@ -22,7 +23,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 #: the point the paper puts the self-dual fixed point at (Fig. 5, 7, 8)
-TARGET = (0.5, 0.8)
+TARGET = PAPER_FIXED_POINT
 
 
 @dataclass

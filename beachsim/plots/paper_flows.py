@@ -26,6 +26,7 @@ from beachsim.box.analysis import (
 from beachsim.box.collisional import components
 from beachsim.box.friction import law_code
 from beachsim.plots.zingg import draw_zingg_frame, mark_fixed_points, self_dual_fixed_points, triangle_grid
+from beachsim.config.options import PAPER_FIXED_POINT
 
 #: the paper's Fig. 2 initial pebbles and spherical abraders (y1, y2, y3) / (z1, z2, z3)
 PAPER_STEADY_STATE = {
@@ -184,7 +185,7 @@ def fig2a_steady_state(runs: Mapping[str, xr.Dataset] | None = None) -> Figure:
 
 
 # ------------------------------------------------------------------ Fig. 5
-def friction_runs(law: str = "friction10", target=(0.5, 0.8), *, starts: Sequence = FIG5_STARTS,
+def friction_runs(law: str = "friction10", target=PAPER_FIXED_POINT, *, starts: Sequence = FIG5_STARTS,
                   y3: float = 10.0, method: str = "DOP853") -> tuple[dict[str, xr.Dataset], float, float]:
     """Self-dual frictional trajectories (eq yf_self) with the fixed point put at ``target``.
 
@@ -234,7 +235,7 @@ def saddle_separatrices(y1: float, y2: float, nu_s: float, nu_r: float, law: str
     return out
 
 
-def fig5_friction(law: str = "friction10", target=(0.5, 0.8), *, runs: Mapping[str, xr.Dataset] | None = None,
+def fig5_friction(law: str = "friction10", target=PAPER_FIXED_POINT, *, runs: Mapping[str, xr.Dataset] | None = None,
                   n: int = 41) -> Figure:
     """Fig. 5: the self-dual flow with friction and its nontrivial fixed point at ``target``.
 

@@ -19,12 +19,13 @@ import numpy as np
 import xarray as xr
 
 from beachsim.plots.zingg import zingg_class
+from beachsim.config.options import PAPER_FIXED_POINT
 
 ZINGG_CLASSES = ("disc", "equant", "blade", "rod")
 
 
 def synthetic_beach_dataset(*, n_x: int = 16, n_time: int = 5, per_cell: int = 300, grading: float = 1.0,
-                            target=(0.5, 0.8), snapshots: bool = True, seed: int = 0,
+                            target=PAPER_FIXED_POINT, snapshots: bool = True, seed: int = 0,
                             length: float = 40.0) -> xr.Dataset:
     """Synthetic output of a beach run (see the module docstring).
 

@@ -131,7 +131,7 @@ def _exp_relations(c: dict, source: str) -> None:
         raise ConfigError(source, "friction.nu_s", f"give both nu_s and nu_r, or neither; got nu_s={f['nu_s']!r}, "
                             f"nu_r={f['nu_r']!r}")
     if f["law"] == "none" and (given[0] or f["fixed_point"] is not None):
-        raise ConfigError(source, "friction.law", f"is 'none' but friction coefficients or a fixed point are "
+        raise ConfigError(source, "friction.law", "is 'none' but friction coefficients or a fixed point are "
                             f"given; allowed: 'friction10', 'friction_multi' with them")
     if f["law"] != "none":
         if given[0] and f["fixed_point"] is not None:

@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from beachsim.beach import SCHEMA, Beach, ConfigError, default_config, schema_markdown, validate_config
-from beachsim.beach.schema import SCHEMA
+
 from beachsim.config.keys import Key, flat_keys
 
 

@@ -3,7 +3,7 @@
 Every stochastic verdict is checked for each of 4 seeds, with the survivor
 counts in the failure message. Convergence is the mean distance to the fixed
 point (0.5, 0.8) of the pebbles at shape time tau = 0.3
-(:func:`beachsim.multibody.process.convergence_metric`); the deterministic self-dual flow
+(:func:`beachsim.multibody.measures.convergence_metric`); the deterministic self-dual flow
 from the same start gets 0.0078 there, the start is 0.28 away. "Converges"
 means below 0.05 and "does not converge" above 0.1; the spread of the
 measure over 8 seeds is in ``docs/paper_reproduction.md``.

@@ -4,7 +4,7 @@
 bins, shape bins, Zingg classes, optional lon/lat); :data:`META` the CF
 metadata of every output variable (the netCDF writer and the in-memory
 dataset both build from it); :class:`Diagnostics` turns the state into one
-record of plain numpy arrays through :func:`_accumulate` (one pass over the
+record of plain numpy arrays through :func:`accumulate_statistics` (one pass over the
 pebbles, no xarray).
 
 Zingg classes use ``I/L = u2/u3 = y2`` and ``S/I = u1/u2 = y1/y2`` with the
@@ -98,9 +98,17 @@ def _bin(v, lo, inv_w, n):
 
 
 @numba.njit(cache=True)
-def _accumulate(F, status, cell, n, ln_lmin, inv_dln, want_size, want_shape,
+def accumulate_statistics(F, status, cell, n, ln_lmin, inv_dln, want_size, want_shape,
                 count, volume, s_len, s_y1, s_y2, size_hist, shape_hist, zingg):
-    """One pass over the active pebbles filling the per-cell sums and histograms (zeroed by the caller)."""
+    """One pass over the active pebbles filling the per-cell sums and histograms (zeroed by the caller).
+
+    ``F`` holds ``x`` (m) and ``u1, u2, u3`` (mm); ``ln_lmin`` and ``inv_dln`` place
+    ln(length) in the log-spaced length bins; ``count``, ``volume`` (mm^3),
+    ``s_len`` (mm), ``s_y1``, ``s_y2`` are per-cell sums; ``size_hist``
+    ``(n_cells, n_length_bins)``, ``shape_hist`` ``(n_cells, n_shape, n_shape)``
+    and ``zingg`` ``(n_cells, 4)`` per-cell counts (histograms filled only when
+    ``want_size`` / ``want_shape``).
+    """
     n_lb = size_hist.shape[1]
     n_sb = shape_hist.shape[1]
     for i in range(n):
@@ -191,7 +199,7 @@ class Diagnostics:
         size_hist = np.zeros((nc, nl if want_size else 1), dtype=np.int64)
         shape_hist = np.zeros((nc, ns if want_shape else 1, ns if want_shape else 1), dtype=np.int64)
         zingg = np.zeros((nc, len(ZINGG_CLASSES)), dtype=np.int64)
-        _accumulate(state.F, state.status, state.cell, state.n, self.ln_lmin, self.inv_dln, want_size, want_shape,
+        accumulate_statistics(state.F, state.status, state.cell, state.n, self.ln_lmin, self.inv_dln, want_size, want_shape,
                     count, vol, s_len, s_y1, s_y2, size_hist, shape_hist, zingg)
         with np.errstate(invalid="ignore", divide="ignore"):
             per = np.where(count > 0, 1.0 / count, np.nan)

@@ -5,7 +5,7 @@ Each abrasion step
 1. **bucket** (:func:`bucket_by_cell`): indices of the active pebbles grouped
    by cell; pebbles that left during the previous step (status sand or
    exported, volume already booked) are dropped here;
-2. **pair** (in :func:`_pair_and_abrade`): each cell's indices are put in
+2. **pair** (in :func:`pair_and_abrade`): each cell's indices are put in
    uniformly random order (Fisher-Yates, one uniform draw per pebble) and
    neighbours ``(k, k+1), (k+2, k+3), ...`` of that order are the pairs: a
    uniformly random perfect matching of the cell. The pair is written back
@@ -69,15 +69,42 @@ def bucket_by_cell(status, cell, n, n_cells, start, idx):
 
 
 @numba.njit(parallel=True, cache=True)
-def _pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell, C, h, nu_s, nu_r, law, scheme,
+def pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell, C, h, nu_s, nu_r, law, scheme,
                      max_rel, max_sub, sand, track_tau, sand_volume, stats):
     """Shuffle each cell's segment of ``idx``, abrade neighbour pairs, write them contiguously into ``Fd``.
 
     Stream ``s`` of ``gens`` serves the ``s``-th block of cells (so the result
-    does not depend on the number of threads). ``status`` and ``cell`` are
-    rewritten for the new order; the abraded volume and the pebbles ground to
-    sand are booked to ``sand_volume`` of their cell; with ``track_tau`` the
-    shape time in the cold array ``C`` grows.
+    does not depend on the number of threads).
+
+    Parameters
+    ----------
+    F, slot : (4, capacity) float64, (capacity,) int32
+        Hot rows ``x`` (m), ``u1, u2, u3`` (mm, sorted) and the cold slot of each pebble (read).
+    idx, start : int64 arrays
+        Active pebbles grouped by cell and the segment bounds (from :func:`bucket_by_cell`); ``idx``
+        is shuffled in place.
+    n_cells : int
+    gens : tuple of numpy.random.Generator
+        The pairing streams (``beachsim.beach.engine.process.N_STREAMS``).
+    Fd, slotd : arrays like ``F``, ``slot``
+        Written: the pebbles in the new, pair-contiguous order.
+    status, cell : (capacity,) int8, int32
+        Rewritten for the new order (``SAND`` for pebbles ground to sand).
+    C : (2, cold_capacity) float64
+        Cold rows; ``tau`` (time/mm) grows when ``track_tau``.
+    h : float
+        Box-equation time of the step (``abrasion.rate * dt``).
+    nu_s, nu_r, law : float, float, int
+        Friction coefficients (mm per time unit) and law code (``beachsim.box.friction.FRICTION_LAWS``).
+    scheme, max_rel, max_sub : int, float, int
+        Pair integrator code, sub-step limit (relative change) and the most sub-steps allowed.
+    sand : float
+        Sand threshold of the smallest half-axis, mm.
+    track_tau : bool
+    sand_volume : (n_cells,) float64
+        Increased by the abraded volume and the pebbles ground to sand, mm^3.
+    stats : (n_cells, 4) int64
+        Written: per cell, pebbles ground to sand, failed pairs, sub-steps and pairs (``ST_*`` columns).
     """
     n_streams = len(gens)
     for s in prange(n_streams):
@@ -184,7 +211,7 @@ class Abrasion(Process):
         state.n = bucket_by_cell(state.status, state.cell, state.n, nc, self.start, self.idx)
         F2, slot2 = state.spare()
         p = self.params
-        _pair_and_abrade(state.F, state.slot, self.idx, self.start, nc, self.ctx.rngs["pairing"], F2, slot2,
+        pair_and_abrade(state.F, state.slot, self.idx, self.start, nc, self.ctx.rngs["pairing"], F2, slot2,
                          state.status, state.cell, state.C, p["rate"] * dt, self.nu_s, self.nu_r, self.law,
                          self.scheme, p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
                          state.sand_volume, self.stats)

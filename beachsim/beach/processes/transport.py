@@ -149,8 +149,28 @@ def stationary_cell_probabilities(t: dict, length: float, edges, u1, u2, u3) -> 
 
 
 @numba.njit(parallel=True, cache=True)
-def _transport_kernel(F, status, cell, n, gens, law, p, D, dt, length, n_cells, reflect_offshore):
-    """One Euler-Maruyama step of every active pebble; stream ``s`` serves the ``s``-th slice."""
+def random_walk_step(F, status, cell, n, gens, law, p, D, dt, length, n_cells, reflect_offshore):
+    """One Euler-Maruyama step of every active pebble; stream ``s`` serves the ``s``-th slice of pebbles.
+
+    Parameters
+    ----------
+    F : (4, capacity) float64
+        Hot rows; ``x`` (m) is updated, ``u1, u2, u3`` (mm) are read.
+    status, cell : (capacity,) int8, int32
+        Only ``ACTIVE`` pebbles move; ``cell`` is updated.
+    n : int
+        Pebbles held.
+    gens : tuple of numpy.random.Generator
+        The transport streams.
+    law, p : int, float64 array
+        Drift law code and packed parameters (:func:`law_parameters`).
+    D, dt : float
+        Diffusivity (m^2 per time unit) and step (time units).
+    length, n_cells : float, int
+        Domain length (m) and cell count.
+    reflect_offshore : bool
+        True: ``x = 0`` reflects; False: crossings (including Brownian-bridge ones) end at ``x < 0``.
+    """
     n_streams = len(gens)
     sig = math.sqrt(2.0 * D * dt)
     inv_dx = n_cells / length
@@ -229,7 +249,7 @@ class Transport(Process):
         self.reflect_offshore = not absorbing
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
-        _transport_kernel(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
+        random_walk_step(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
                           self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
                           self.reflect_offshore)
 
