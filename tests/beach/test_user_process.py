@@ -132,3 +132,39 @@ def test_malformed_declarations_are_refused():
         Beach({"processes": ["gust"]}, processes={"gust": Wind})
     assert set(PROCESSES) <= {"transport", "abrasion", "friction", "supply", "export"}
     assert all(v in VARIABLES for cls in PROCESSES.values() for v in cls.reads + cls.writes)
+
+
+def test_hooks_see_every_step_and_output_and_change_nothing():
+    class Count:
+        def __init__(self):
+            self.before, self.after, self.outputs = [], [], []
+
+        def before_step(self, driver, k, t):
+            self.before.append(k)
+
+        def after_step(self, driver, k, t):
+            self.after.append((k, t))
+
+        def at_output(self, driver, k, t, record):
+            self.outputs.append((k, record["total_count"]))
+
+    scene = {"seed": 3, "initial": {"count": 300}, "time": {"dt": 0.01, "t_end": 0.1, "output_every": 4}}
+    plain = Beach(scene).run()
+    hook = Count()
+    ds = Beach(scene).run(hooks=[hook])
+    n = 10
+    assert hook.before == list(range(1, n + 1)) and [k for k, _ in hook.after] == hook.before
+    assert hook.after[-1][1] == pytest.approx(0.1)
+    assert [k for k, _ in hook.outputs] == [0, 4, 8, 10]
+    assert [c for _, c in hook.outputs] == [int(v) for v in ds.total_count.values]
+    xr.testing.assert_identical(ds.drop_attrs(), plain.drop_attrs())
+    with pytest.raises(TypeError, match="a hook needs at least one"):
+        Beach(scene).run(hooks=[object()])
+
+
+def test_user_streams_are_reproducible_and_independent():
+    ctx, _, _ = _built(["transport"])
+    ctx2, _, _ = _built(["transport"])
+    a, b = ctx.rng("wind").random(4), ctx2.rng("wind").random(4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(ctx.rng("gust").random(4), ctx2.rng("wind").random(4))
