@@ -11,7 +11,7 @@ import xarray as xr
 from beachsim import __version__
 from beachsim.beach.engine.diagnostics import SNAPSHOT_READS, Diagnostics, Grid
 from beachsim.beach.engine.driver import Driver
-from beachsim.beach.engine.process import Context, check_declarations, make_rngs
+from beachsim.beach.engine.process import Context, make_rngs
 from beachsim.beach.engine.state import PebbleState
 from beachsim.beach.engine.writer import MemoryWriter, NetCDFWriter
 from beachsim.beach.population import add_population
@@ -52,10 +52,8 @@ class Beach:
 
     def __init__(self, config: dict, *, source: str = "<config>", processes: dict | None = None):
         extra = dict(processes or {})
+        self.config = validate_config(config, source, processes=extra)  # checks the declarations too
         self.classes = {**PROCESSES, **extra}
-        check_declarations(self.classes)
-        self.extra_processes = extra
-        self.config = validate_config(config, source, processes=extra)
         self.source = source
         if self.config["threads"] > numba.config.NUMBA_NUM_THREADS:
             raise ConfigError(source, "threads", f"must be <= {numba.config.NUMBA_NUM_THREADS} (numba's thread "

@@ -172,12 +172,8 @@ def validate_config(cfg: dict, source: str = "<config>", *, processes: dict[str,
         # the level fills the numerical keys the scene does not set itself (explicit keys win),
         # before the defaults are filled so that a written key is told apart from a default
         schema["accuracy"].check(cfg["accuracy"], "accuracy", source)
-        try:
-            cfg = apply_level(cfg, "beach", time_step=lambda level, raw: beach_time_step(level, raw, schema))
-        except ConfigError as e:
-            raise ConfigError(source, e.key, str(e).split(": ", 2)[-1]) from None
-        except ValueError as e:
-            raise ConfigError(source, "accuracy", str(e)) from None
+        cfg = apply_level(cfg, "beach", time_step=lambda level, raw: beach_time_step(level, raw, schema),
+                          source=source)
     out = validate_sections(cfg, schema, source)
     check_relations(out["processes"], classes, source)
     _check_base(out, source)

@@ -27,7 +27,7 @@ import copy
 from dataclasses import asdict, dataclass
 from typing import Any, Callable
 
-from beachsim.config.keys import Key
+from beachsim.config.keys import ConfigError, Key
 from beachsim.config.options import ADAPTIVE_METHODS, PAIR_SCHEMES, SPLITTINGS
 from beachsim.config.values import check_choice
 
@@ -225,7 +225,8 @@ def level_table() -> list[dict[str, Any]]:
     return [dict(level=name, **asdict(LEVELS[name])) for name in LEVEL_NAMES]
 
 
-def apply_level(scene: dict, target: str, *, time_step: Callable[[str, dict], float] | None = None) -> dict:
+def apply_level(scene: dict, target: str, *, time_step: Callable[[str, dict], float] | None = None,
+                source: str | None = None) -> dict:
     """Fill the numerical settings of a raw scene from its top-level ``accuracy`` key.
 
     Meant to run on the scene as written by the user (TOML parsed, overrides
@@ -247,12 +248,26 @@ def apply_level(scene: dict, target: str, *, time_step: Callable[[str, dict], fl
         ``time_step(level, scene) -> dt`` when the scene does not set ``time.dt``
         (the beach model caps the level's step by its own rates); the value is
         not counted as overridden.
+    source : str, optional
+        Where the scene came from: errors are then :class:`~beachsim.config.keys.ConfigError`
+        naming it and the key (``accuracy`` for a bad level).
 
     Raises
     ------
     ValueError
         Unknown level, or an explicit value of a controlled key out of range.
     """
+    if source is None:
+        return _apply_level(scene, target, time_step)
+    try:
+        return _apply_level(scene, target, time_step)
+    except ConfigError as e:  # a setting's error: name the scene's source instead of the level
+        raise ConfigError(source, e.key, str(e).split(": ", 2)[-1]) from None
+    except ValueError as e:
+        raise ConfigError(source, "accuracy", str(e)) from None
+
+
+def _apply_level(scene, target, time_step):
     if not isinstance(scene, dict):
         raise ValueError(f"scene must be a dict of sections; got {type(scene).__name__}")
     out = copy.deepcopy(scene)

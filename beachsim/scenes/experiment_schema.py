@@ -78,6 +78,9 @@ EXPERIMENT_SCHEMA: dict[str, dict[str, Key]] = {
 }
 
 
+_ACCURACY = Key("str", None, "-", "numerical accuracy level (docs/accuracy.md)", choices=LEVEL_NAMES)
+
+
 def _applies(kind):
     def why(dotted, k):
         if k.kinds and kind not in k.kinds:
@@ -104,17 +107,11 @@ def validate_experiment(raw: Mapping, source: str = "<config>") -> dict:
         kind = EXPERIMENT_SCHEMA["experiment"]["kind"].check(exp.get("kind"), "experiment.kind", source)
     if raw.get("accuracy") is not None:
         # a level fills experiment.method / experiment.rtol or sweep.dt unless the scene sets them
-        check_choice_key = Key("str", None, "-", "accuracy level", choices=LEVEL_NAMES)
-        check_choice_key.check(raw["accuracy"], "accuracy", source)
+        _ACCURACY.check(raw["accuracy"], "accuracy", source)
         if kind not in EXPERIMENT_TARGETS:
             raise ConfigError(source, "experiment.kind", f"an accuracy level needs one of "
                               f"{sorted(EXPERIMENT_TARGETS)}; got {kind!r}")
-        try:
-            raw = apply_level(raw, EXPERIMENT_TARGETS[kind])
-        except ConfigError as e:
-            raise ConfigError(source, e.key, str(e).split(": ", 2)[-1]) from None
-        except ValueError as e:
-            raise ConfigError(source, "accuracy", str(e)) from None
+        raw = apply_level(raw, EXPERIMENT_TARGETS[kind], source=source)
     raw = {k: v for k, v in raw.items() if k != "accuracy"}
     why = _applies(kind)
     full = validate_sections(raw, EXPERIMENT_SCHEMA, source, skip=why)
@@ -132,7 +129,7 @@ def _exp_relations(c: dict, source: str) -> None:
                             f"nu_r={f['nu_r']!r}")
     if f["law"] == "none" and (given[0] or f["fixed_point"] is not None):
         raise ConfigError(source, "friction.law", "is 'none' but friction coefficients or a fixed point are "
-                            f"given; allowed: 'friction10', 'friction_multi' with them")
+                            "given; allowed: 'friction10', 'friction_multi' with them")
     if f["law"] != "none":
         if given[0] and f["fixed_point"] is not None:
             raise ConfigError(source, "friction.fixed_point", f"give either nu_s and nu_r or fixed_point, not "

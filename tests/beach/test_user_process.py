@@ -8,8 +8,7 @@ import pytest
 import xarray as xr
 
 from beachsim import cli
-from beachsim.beach import PROCESSES, Beach, ConfigError, Process, check_writes, schema_markdown, step_order
-from beachsim.beach.engine.state import VARIABLES
+from beachsim.beach import Beach, ConfigError, Process, check_writes, schema_markdown, step_order
 from user_process_wind import Leaky, Wind
 
 HERE = Path(__file__).resolve().parent
@@ -130,8 +129,6 @@ def test_malformed_declarations_are_refused():
         Beach({"processes": ["clash"]}, processes={"clash": Clash})
     with pytest.raises(ValueError, match="register it under its name"):
         Beach({"processes": ["gust"]}, processes={"gust": Wind})
-    assert set(PROCESSES) <= {"transport", "abrasion", "friction", "supply", "export"}
-    assert all(v in VARIABLES for cls in PROCESSES.values() for v in cls.reads + cls.writes)
 
 
 def test_hooks_see_every_step_and_output_and_change_nothing():

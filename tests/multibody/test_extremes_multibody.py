@@ -16,7 +16,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from beachsim.config import accuracy
 from beachsim.multibody import mean_field
 
 from beachsim.box import flows
