@@ -95,8 +95,10 @@ def _compare(n, configs, repeat):
     import statistics
 
     from beachsim.box.unified import SCHEMES
+    from benchmarks.yardstick import primitive_floor
 
     cfg, ctx, T, A, ab, state, ys = _model_and_yardstick(n)
+    floors = {}
     dt = cfg["time"]["dt"]
     # every configuration starts from the initial population (sub-steps per pair, hence the work per
     # pebble, change as the population is abraded)
@@ -118,6 +120,8 @@ def _compare(n, configs, repeat):
             ys.__init__(state.F[:4, :state.n][:, state.status[:state.n] == 0], ctx.n_cells, ys.tp, ys.ap)
             _model_step(T, A, state, dt)  # warm-up (and compilation at the first configuration)
             ys.step(dt, tau)
+            if (scheme, tau) not in floors:  # the same initial population at every thread count
+                floors[(scheme, tau)] = primitive_floor(ys, dt, tau)
             wm, cm, wy, cy = [], [], [], []
             p0, s0 = ab.pairs, ab.substeps
             ysub = ypairs = 0
@@ -140,7 +144,7 @@ def _compare(n, configs, repeat):
             out.append(dict(n=n, threads=threads, scheme=scheme, tau=tau, model=med(wm) * 1e9, yard=med(wy) * 1e9,
                             model_cpu=med(cm) * 1e9, yard_cpu=med(cy) * 1e9,
                             model_sub=(ab.substeps - s0) / max(ab.pairs - p0, 1), yard_sub=ysub / max(ypairs, 1),
-                            step_ms=med(wm) * state.n * 1e3))
+                            step_ms=med(wm) * state.n * 1e3, floor=floors[(scheme, tau)]))
     finally:
         numba.set_num_threads(old[0])
         numba.set_parallel_chunksize(old[1])
@@ -240,16 +244,18 @@ def _time_python(n, friction, steps=2):
     ctx, procs, state = _built(_scene(n, friction, n_cells=10))
     T, A = procs["transport"], procs["abrasion"]
     tk, bk = _pure(random_walk_step), _pure(bucket_by_cell)
-    ak = _pure(pair_and_abrade, {"numba": types.SimpleNamespace(get_thread_id=lambda: 0)})
+    ak = _pure(pair_and_abrade, {"numba": types.SimpleNamespace(get_thread_id=lambda: 0),
+                                 "prefetch": lambda a, i: None})  # a hint only: nothing to do in Python
     p = A.params
     dt = 0.01
     idx = np.zeros(state.capacity, dtype=np.int64)
-    fill = np.zeros(ctx.n_cells, dtype=np.int64)
+    fill = np.zeros((8, ctx.n_cells), dtype=np.int64)
+    ln_memo, u3_memo = np.zeros(state.capacity), np.full(state.capacity, np.nan)
     t_tr = t_ab = 0.0
     for _ in range(steps):
         t0 = time.perf_counter()
         tk(state.F, state.status, state.cell, state.n, ctx.rngs["transport"], T.law, T.p,
-           T.params["diffusivity"], dt, ctx.length, ctx.n_cells, T.reflect_offshore)
+           T.params["diffusivity"], dt, ctx.length, ctx.n_cells, T.reflect_offshore, ln_memo, u3_memo)
         t1 = time.perf_counter()
         state.n = bk(state.status, state.cell, state.n, ctx.n_cells, A.start, idx, fill)[0]
         F2, slot2 = state.spare()
@@ -415,13 +421,25 @@ def run(quick: bool = False) -> str:
              "over threads); ratio = model / yardstick of those medians, CPU time first (it does not count "
              "the time the process waits for a core on a shared machine; with two threads it includes the "
              "thread pool's spinning, alike for both), wall time in brackets.", "",
+             "The last column is the arithmetic floor (`benchmarks.yardstick.primitive_floor`, measured in the "
+             "same process on one thread, CPU time): one log and two normal draws (the transport half-steps; "
+             "the log of a size is reused by the next half-step when abrasion is not between them), "
+             "one uniform draw (the shuffle), the pair steps of the same population's pairs read from contiguous "
+             "memory (same sub-steps), and with shape time one more log, each timed alone; in brackets the "
+             "yardstick's CPU time over it. What the yardstick spends above the floor is moving data (sort by "
+             "cell, random-order gather, passes over memory).", "",
              "| N | threads | scheme | shape time | beachsim ns | yardstick ns | ratio CPU (wall) | step, ms | "
-             "sub-steps per pair (model / yardstick) |", "|---|---|---|---|---|---|---|---|---|"]
+             "sub-steps per pair (model / yardstick) | floor ns (yardstick / floor) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['n']:.0e} | {r['threads']} | {r['scheme']} | {'on' if r['tau'] else 'off'} | "
                      f"{r['model']:.1f} ({r['model_cpu']:.0f}) | {r['yard']:.1f} ({r['yard_cpu']:.0f}) | "
                      f"{r['model_cpu'] / r['yard_cpu']:.2f} ({r['model'] / r['yard']:.2f}) | {r['step_ms']:.2f} | "
-                     f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} |")
+                     f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | {r['floor']['floor']:.0f} "
+                     f"({r['yard_cpu'] / r['floor']['floor']:.2f}) |")
+    fl = rows[0]["floor"]
+    lines += ["", f"Primitives on this machine (ns per call, one thread): log {fl['log']:.1f}, normal draw "
+              f"{fl['normal']:.1f}, uniform draw {fl['uniform']:.1f}."]
     worst_ratio = max(r["model_cpu"] / r["yard_cpu"] for r in rows)
     lines += ["", f"Largest ratio (CPU time): {worst_ratio:.2f} (target of issue 13: 1.25, "
               f"{'met' if worst_ratio <= 1.25 else 'not met'})."]
@@ -430,13 +448,15 @@ def run(quick: bool = False) -> str:
     flat, scal = [], []
     for (n, t, sc, tau), r in key.items():
         if n == max(sizes) and n > 10**5 and (10**5, t, sc, tau) in key:
+            span = [key[(m, t, sc, tau)] for m in sizes if m >= 10**5 and (m, t, sc, tau) in key]
             flat.append(f"{t} thread(s) {sc} shape time {'on' if tau else 'off'}: "
-                        f"{r['model_cpu'] / key[(10**5, t, sc, tau)]['model_cpu']:.2f} (yardstick "
-                        f"{r['yard_cpu'] / key[(10**5, t, sc, tau)]['yard_cpu']:.2f})")
+                        f"{max(q['model_cpu'] for q in span) / min(q['model_cpu'] for q in span):.2f} (yardstick "
+                        f"{max(q['yard_cpu'] for q in span) / min(q['yard_cpu'] for q in span):.2f})")
         if t == 2 and (n, 1, sc, tau) in key:
             scal.append(key[(n, 1, sc, tau)]["model"] / r["model"])
     if flat:
-        lines += ["", f"CPU time per pebble-step at N = {max(sizes):.0e} over N = 1e5 (target: within 1.15): " +
+        lines += ["", f"CPU time per pebble-step, largest over smallest for N = 1e5 to {max(sizes):.0e} (target: "
+                  "within 1.15): " +
                   "; ".join(flat) + "."]
     if scal:
         lines += ["", f"Two threads against one (wall, same N and configuration): {min(scal):.2f}x to "

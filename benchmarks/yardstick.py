@@ -2,13 +2,14 @@
 
 The same work per pebble as one Strang step of the beach model on the ``combined`` scene
 (null-point transport, the unified collisional + friction10 flow), written as directly as
-possible and sharing no code with :mod:`beachsim`:
+possible and sharing no code with :mod:`beachsim` but the cache-prefetch hint
+(:mod:`beachsim.beach.engine.prefetch`, which changes no number):
 
 * one record per pebble, ``R[i] = (x, u1, u2, u3, tau, pid)`` (48 bytes, one gather);
 * transport half-step (drift by size and flatness, one normal draw, reflection at both ends,
   cell index), counting the pebbles of each (stream, cell);
 * a counting sort by cell (pebbles ground to sand are dropped there), Fisher-Yates pairing in
-  each cell with the odd one copied, the pair step written out by hand (three reciprocals per
+  each cell (the records gathered in the random order, each prefetched a few ahead) with the odd one copied, the pair step written out by hand (three reciprocals per
   pebble and stage, the symmetric abrader coefficients, the model's sub-step, rejection and
   vanishing rules), abraded and vanished volume to the cell's sand, shape time
   ``integral dt / u3`` (when asked), the pebble id carried along;
@@ -26,6 +27,8 @@ import math
 import numba
 import numpy as np
 from numba import prange
+
+from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 
 _jit = numba.njit(cache=True)
 XR, U1R, U2R, U3R, TAUR, PIDR = range(6)
@@ -146,8 +149,11 @@ def pair_step(u1, u2, u3, v1, v2, v3, dt, ns, nr, fric, rk4, max_rel, max_sub, s
 
 
 @numba.njit(parallel=True, cache=True)
-def transport(R, n, cell, count, gens, k, ln_fine, inv_ln_range, length, shape_drift, D, dt, n_cells, sand):
-    """Transport half-step of every pebble not ground to sand; ``count[s, c]`` gets the pebbles per stream and cell."""
+def transport(R, n, cell, count, gens, lnm, u3m, k, ln_fine, inv_ln_range, length, shape_drift, D, dt, n_cells, sand):
+    """Transport half-step of every pebble not ground to sand; ``count[s, c]`` gets the pebbles per stream and cell.
+
+    ``lnm[i]``, ``u3m[i]``: the last ``log(2 u3)`` computed at position ``i`` and its ``u3`` (reused
+    when equal: the half-step after abrasion and the next step's first see the same sizes)."""
     ns = len(gens)
     sig = math.sqrt(2.0 * D * dt)
     inv_dx = n_cells / length
@@ -160,7 +166,13 @@ def transport(R, n, cell, count, gens, k, ln_fine, inv_ln_range, length, shape_d
                 continue
             x = R[i, XR]
             u1, u2, u3 = R[i, U1R], R[i, U2R], R[i, U3R]
-            x_eq = length * (math.log(2.0 * u3) - ln_fine) * inv_ln_range
+            if u3m[i] == u3:
+                lnl = lnm[i]
+            else:
+                lnl = math.log(2.0 * u3)
+                lnm[i] = lnl
+                u3m[i] = u3
+            x_eq = length * (lnl - ln_fine) * inv_ln_range
             x += (k * (x_eq - x) + shape_drift * ((u2 - u1) / u3)) * dt + sig * g.standard_normal()
             while x > length or x < 0.0:
                 x = 2.0 * length - x if x > length else -x
@@ -204,6 +216,8 @@ def abrade(R, R2, n, cell, count, off, start, perm, gens, h, ns_, nr, fric, rk4,
                     j = k
                 perm[k], perm[j] = perm[j], perm[k]
             for k in range(a, e):  # gather in the random order (independent reads, overlapped)
+                if k + PREFETCH_DISTANCE < e:
+                    prefetch(R2, perm[k + PREFETCH_DISTANCE] * NREC)
                 p = perm[k]
                 for r in range(NREC):
                     R[k, r] = R2[p, r]
@@ -245,6 +259,7 @@ class Yardstick:
         self.R[:, PIDR] = np.arange(n)
         self.R2 = np.empty_like(self.R)
         self.cell = np.zeros(n, dtype=np.int32)
+        self.lnm, self.u3m = np.zeros(n), np.full(n, np.nan)
         self.perm = np.zeros(n, dtype=np.int64)
         self.count = np.zeros((n_streams, n_cells), dtype=np.int64)
         self.off = np.zeros((n_streams, n_cells), dtype=np.int64)
@@ -263,11 +278,11 @@ class Yardstick:
         k, ln_fine, inv_range, length, shape_drift, D, sand = self.tp
         rate, ns, nr, fric, rk4, max_rel, max_sub = self.ap
         args = (k, ln_fine, inv_range, length, shape_drift, D, 0.5 * dt, self.n_cells, sand)
-        transport(self.R, self.n, self.cell, self.count, self.gt, *args)
+        transport(self.R, self.n, self.cell, self.count, self.gt, self.lnm, self.u3m, *args)
         self.n = abrade(self.R, self.R2, self.n, self.cell, self.count, self.off, self.start, self.perm, self.gp,
                         rate * dt, ns, nr, fric, rk4, max_rel, max_sub, sand, track_tau, self.sand_volume,
                         self.stats)
-        transport(self.R, self.n, self.cell, self.count, self.gt, *args)
+        transport(self.R, self.n, self.cell, self.count, self.gt, self.lnm, self.u3m, *args)
 
 
 def check_pair_step(n=2000, seed=0, rtol=1e-13):
@@ -348,3 +363,90 @@ def multibody_loop(u, lg, tau, age, nupd, order, pos, uni, dt, ns, nr, fric, rk4
             order[q] = p
             pos[p] = q
     return sumlog
+
+
+# ---------------------------------------------------------------- the arithmetic floor under the yardstick
+@_jit
+def _logs(x):
+    s = 0.0
+    for i in range(x.size):
+        s += math.log(x[i])
+    return s
+
+
+@_jit
+def _normals(g, n):
+    s = 0.0
+    for _ in range(n):
+        s += g.standard_normal()
+    return s
+
+
+@_jit
+def _uniforms(g, n):
+    s = 0.0
+    for _ in range(n):
+        s += g.random()
+    return s
+
+
+@_jit
+def _pair_steps(P, h, ns_, nr, fric, rk4, max_rel, max_sub, sand):
+    """:func:`pair_step` on the rows of ``P`` (contiguous pairs, read only); returns the sub-steps taken."""
+    nsub = 0
+    for i in range(P.shape[0]):
+        w = pair_step(P[i, 0], P[i, 1], P[i, 2], P[i, 3], P[i, 4], P[i, 5], h, ns_, nr, fric, rk4, max_rel, max_sub,
+                      sand)
+        nsub += w[6]
+    return nsub
+
+
+def primitive_floor(ys, dt, track_tau, repeat=5):
+    """The unavoidable arithmetic of one beach step of ``ys``'s population, ns per pebble-step (CPU time).
+
+    What no implementation of the step can skip, each timed alone in a dependency-free loop on
+    this machine: one log and two normal draws (the null point of the pebble's size after
+    abrasion, used by both transport half-steps, and their noise), one uniform draw (Fisher-Yates), the pair steps of this population's actual pairs
+    read from contiguous memory (same scheme, sub-steps and rejections), and with shape time one
+    more log per pebble. Everything the yardstick spends above it is moving data: the sort by
+    cell, the random-order gather, the passes over memory.
+
+    Returns
+    -------
+    dict
+        ``log``, ``normal``, ``uniform`` (ns per call), ``pair`` (ns per pebble), ``floor`` (ns per
+        pebble-step) and ``pair_substeps`` (mean sub-steps per pair).
+    """
+    import statistics
+    import time
+
+    rate, ns_, nr, fric, rk4, max_rel, max_sub = ys.ap
+    sand = ys.tp[6]
+    # the current pairs, as the yardstick's last step formed them (cell by cell, neighbours k, k + 1)
+    rows = []
+    for c in range(ys.n_cells):
+        a, e = int(ys.start[c]), int(ys.start[c + 1])
+        e = min(e, ys.n)
+        m = (e - a) // 2 * 2
+        if m:
+            rows.append(ys.R[a:a + m, U1R:U3R + 1].reshape(-1, 6))
+    P = np.ascontiguousarray(np.concatenate(rows))
+    m = 10**6
+    x = np.random.default_rng(1).uniform(1.0, 100.0, m)
+    g = np.random.default_rng(2)
+    timers = {"log": lambda: _logs(x), "normal": lambda: _normals(g, m), "uniform": lambda: _uniforms(g, m),
+              "pair": lambda: _pair_steps(P, rate * dt, ns_, nr, fric, rk4, max_rel, max_sub, sand)}
+    per = {"log": m, "normal": m, "uniform": m, "pair": 2 * P.shape[0]}
+    out = {}
+    for name, f in timers.items():
+        f()
+        ts = []
+        for _ in range(repeat):
+            c = time.process_time()
+            f()
+            ts.append(time.process_time() - c)
+        out[name] = statistics.median(ts) / per[name] * 1e9
+    out["pair_substeps"] = _pair_steps(P, rate * dt, ns_, nr, fric, rk4, max_rel, max_sub, sand) / P.shape[0]
+    out["floor"] = (out["log"] + 2 * out["normal"] + out["uniform"] + out["pair"]
+                    + (out["log"] if track_tau else 0.0))
+    return out

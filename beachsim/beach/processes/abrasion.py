@@ -43,7 +43,8 @@ from numba import prange
 from beachsim.box.integrate import StepTooLargeError
 from beachsim.box.shape_time import shape_time_increment
 from beachsim.beach.engine.dispatch import KernelCall
-from beachsim.beach.engine.process import Context, Process
+from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
+from beachsim.beach.engine.process import N_STREAMS, Context, Process
 from beachsim.config.keys import Key
 from beachsim.config.options import PAIR_SCHEMES
 from beachsim.beach.engine.state import ACTIVE, SAND, TAU, U1, U2, U3, PebbleState, pebble_volume
@@ -54,29 +55,42 @@ from beachsim.box.unified import SCHEMES, STEP_TOO_LARGE, VANISHED, pair_step_su
 ST_SAND, ST_FAIL, ST_SUB, ST_PAIRS = range(4)
 
 
-@numba.njit(cache=True)
-def bucket_by_cell(status, cell, n, n_cells, start, idx, fill):
+@numba.njit(parallel=True, cache=True)
+def bucket_by_cell(status, cell, n, n_cells, start, idx, counts):
     """Indices of the active pebbles grouped by cell (stable); ``start`` gets the segment bounds.
 
-    ``fill`` (``n_cells`` int64) is scratch. Returns the number of active pebbles (pebbles that
-    left are dropped here) and the largest count in a cell.
+    A counting sort in parallel over ``counts.shape[0]`` blocks of pebbles (``counts``,
+    ``(blocks, n_cells)`` int64, is scratch): each block counts its pebbles per cell, the offsets
+    are laid out cell by cell and block by block, and each block scatters its indices. The result
+    is the same for any number of blocks or threads (cell-major, indices ascending). Returns the
+    number of active pebbles (pebbles that left are dropped here) and the largest count in a cell.
     """
-    start[:] = 0
-    for i in range(n):
-        if status[i] == ACTIVE:
-            start[cell[i] + 1] += 1
+    n_blocks = counts.shape[0]
+    for b in prange(n_blocks):
+        cnt = counts[b]
+        cnt[:] = 0
+        for i in range(b * n // n_blocks, (b + 1) * n // n_blocks):
+            if status[i] == ACTIVE:
+                cnt[cell[i]] += 1
+    pos = 0
     largest = 0
     for c in range(n_cells):
-        largest = max(largest, start[c + 1])
-        start[c + 1] += start[c]
-    for c in range(n_cells):
-        fill[c] = start[c]
-    for i in range(n):
-        if status[i] == ACTIVE:
-            c = cell[i]
-            idx[fill[c]] = i
-            fill[c] += 1
-    return start[n_cells], largest
+        start[c] = pos
+        first = pos
+        for b in range(n_blocks):
+            k = counts[b, c]
+            counts[b, c] = pos
+            pos += k
+        largest = max(largest, pos - first)
+    start[n_cells] = pos
+    for b in prange(n_blocks):
+        fill = counts[b]
+        for i in range(b * n // n_blocks, (b + 1) * n // n_blocks):
+            if status[i] == ACTIVE:
+                c = cell[i]
+                idx[fill[c]] = i
+                fill[c] += 1
+    return pos, largest
 
 
 @numba.njit(cache=True)
@@ -168,7 +182,8 @@ def pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell,
     2. Fisher-Yates on those positions (one uniform draw per pebble; the same draws give the same
        order as shuffling the indices themselves);
     3. the records are gathered in that order into ``Fd`` (one cache line per pebble, independent
-       reads the processor overlaps): pairs ``(k, k+1)`` become neighbours, with an odd count the
+       reads the processor overlaps; each record is prefetched :data:`PREFETCH_DISTANCE` pebbles
+       ahead, which keeps the gather's cost nearly flat once a cell outgrows the caches): pairs ``(k, k+1)`` become neighbours, with an odd count the
        last one is the odd one out and is copied unchanged;
     4. the pair steps run on the now contiguous segment (:func:`_abrade_cell`), shape time
        included (a hot row).
@@ -230,13 +245,17 @@ def pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell,
                 if j > k:
                     j = k
                 idx[k], idx[j] = idx[j], idx[k]
+            width = B.shape[1]
             for k in range(a, e):
+                if k + PREFETCH_DISTANCE < e:  # a large cell's records are out of cache: ask ahead
+                    prefetch(B, idx[k + PREFETCH_DISTANCE] * width)
                 j = idx[k]
                 for r in range(nf):
                     Fd[r, k] = B[j, r]
                 slotd[k] = np.int32(B[j, nf])
-                cell[k] = c
-                status[k] = ACTIVE
+            # filled after the gather: fewer streams written at once in its loop (8 streams cost ~8 ns)
+            cell[a:e] = c
+            status[a:e] = ACTIVE
             sand_volume[c] += _abrade_cell(Fd, a, e, slotd, lith, erod, lone, h, nu_s, nu_r, law, scheme,
                                            max_rel, max_sub, sand, track_tau, status, stats[c])
 
@@ -319,7 +338,7 @@ class Abrasion(Process):
         self.stats = np.zeros((ctx.n_cells, 4), dtype=np.int64)
         self.start = np.zeros(ctx.n_cells + 1, dtype=np.int64)
         self.idx = np.zeros(0, dtype=np.int64)
-        self.fill = np.zeros(ctx.n_cells, dtype=np.int64)
+        self.counts = np.zeros((N_STREAMS, ctx.n_cells), dtype=np.int64)  # bucket_by_cell's scratch
         self.scratch = None
         self._pair = KernelCall(pair_and_abrade)  # the generator tuple is typed once, not every call
         # shape time costs two logs per pebble: accumulate it only when the output reads it (snapshots)
@@ -347,7 +366,7 @@ class Abrasion(Process):
         if self.idx.size < cap:
             self.idx = np.zeros(cap, dtype=np.int64)
         nc = self.ctx.n_cells
-        state.n, largest = bucket_by_cell(state.status, state.cell, state.n, nc, self.start, self.idx, self.fill)
+        state.n, largest = bucket_by_cell(state.status, state.cell, state.n, nc, self.start, self.idx, self.counts)
         F2, slot2 = state.spare()
         self.scratch = cell_scratch(self.scratch, numba.get_num_threads(), largest, state.F.shape[0])
         p = self.params

@@ -102,8 +102,19 @@ def drift_velocity(law, p, x, u1, u2, u3):
     ``law`` and ``p`` (the law's parameters in order) come from :func:`law_parameters`;
     ``length = 2 u3``, ``flatness = (u2 - u1) / u3``.
     """
+    return drift_velocity_ln(law, p, x, u1, u2, u3, ln_length(u3))
+
+
+@numba.njit(cache=True)
+def ln_length(u3):
+    """``ln(length)`` with ``length = 2 u3`` (u3 in mm): the size every drift law reads."""
+    return math.log(2.0 * u3)
+
+
+@numba.njit(cache=True)
+def drift_velocity_ln(law, p, x, u1, u2, u3, lnl):
+    """:func:`drift_velocity` given ``lnl = ln_length(u3)`` (so a caller can reuse the log)."""
     flat = (u2 - u1) / u3
-    lnl = math.log(2.0 * u3)
     if law == 0:
         return null_point_velocity(x, lnl, flat, p[0], p[1], p[2], p[3], p[4])
     if law == 1:
@@ -204,8 +215,15 @@ def reflect(x, length, reflect_offshore):
 
 
 @numba.njit(parallel=True, cache=True)
-def random_walk_step(F, status, cell, n, gens, law, p, D, dt, length, n_cells, reflect_offshore):
+def random_walk_step(F, status, cell, n, gens, law, p, D, dt, length, n_cells, reflect_offshore, ln_memo, u3_memo):
     """One Euler-Maruyama step of every active pebble; stream ``s`` serves the ``s``-th slice of pebbles.
+
+    ``ln_memo``, ``u3_memo`` (capacity float64, scratch kept between calls) remember, for each
+    position, the last ``ln_length(u3)`` computed there and the ``u3`` it was computed from. The
+    log is reused when the pebble now at that position has exactly that ``u3``: ``ln_length`` is a
+    function of ``u3`` alone, so the result is the same bit for bit whichever pebble it is. With
+    Strang splitting the second half-step of one step and the first of the next see the same
+    sizes (abrasion is not between them), which saves one log per pebble and step.
 
     Parameters
     ----------
@@ -235,7 +253,14 @@ def random_walk_step(F, status, cell, n, gens, law, p, D, dt, length, n_cells, r
             if status[i] != ACTIVE:
                 continue
             x = F[X, i]
-            x += drift_velocity(law, p, x, F[U1, i], F[U2, i], F[U3, i]) * dt + sig * g.standard_normal()
+            u3 = F[U3, i]
+            if u3_memo[i] == u3:
+                lnl = ln_memo[i]
+            else:
+                lnl = ln_length(u3)
+                ln_memo[i] = lnl
+                u3_memo[i] = u3
+            x += drift_velocity_ln(law, p, x, F[U1, i], F[U2, i], u3, lnl) * dt + sig * g.standard_normal()
             x = reflect(x, length, reflect_offshore)
             if not reflect_offshore and x >= 0.0:
                 # Brownian bridge: a path from x0 to x may have crossed 0 within the step, with
@@ -287,6 +312,7 @@ class Transport(Process):
         self.reflect_offshore = True  # export (a modifier of transport) makes it absorbing
         self.clock = None  # the forcing process's time change, if any
         self._walk = KernelCall(random_walk_step)  # the generator tuple is typed once, not every call
+        self._ln_memo = self._u3_memo = np.zeros(0)  # logs of sizes kept between half-steps (random_walk_step)
 
     @classmethod
     def check_config(cls, cfg: dict, source: str) -> None:
@@ -312,9 +338,12 @@ class Transport(Process):
             dt = self.clock.transport_dt(t, dt)
             if dt == 0.0:  # calm: nothing moves (and no random numbers are drawn)
                 return
+        if self._u3_memo.size < state.capacity:  # NaN equals no size: the first step computes every log
+            self._ln_memo = np.zeros(state.capacity)
+            self._u3_memo = np.full(state.capacity, np.nan)
         self._walk(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
                    self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
-                   self.reflect_offshore)
+                   self.reflect_offshore, self._ln_memo, self._u3_memo)
 
     def attrs(self) -> dict:
         return {"segregation_number": segregation_number(self.params, self.ctx.length),
