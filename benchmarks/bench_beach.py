@@ -190,7 +190,8 @@ b = Beach(cfg)
 b.run()
 r1 = kib("VmHWM")
 st = b.state
-arrays = sum(a.nbytes for a in (st.F, st.slot, st.status, st.cell, st.C, st.pid)) + sum(a.nbytes for a in st.spare())
+ab = b._driver.processes["abrasion"]
+arrays = sum(a.nbytes for a in (st.F, st.slot, st.status, st.cell, st.C, st.pid, ab._records, ab._idx))
 print(json.dumps({"peak": (r1 - r0) * 1024 / n, "state": arrays / n}))
 """
 
@@ -238,18 +239,18 @@ def _pure(f, overrides=None, _memo=None):
 
 
 def _time_python(n, friction, steps=2):
-    from beachsim.beach.processes.abrasion import bucket_by_cell, cell_scratch, pair_and_abrade
+    from beachsim.beach.processes.abrasion import pair_and_abrade, record_buffer, records_by_cell
     from beachsim.beach.processes.transport import random_walk_step
 
     ctx, procs, state = _built(_scene(n, friction, n_cells=10))
     T, A = procs["transport"], procs["abrasion"]
-    tk, bk = _pure(random_walk_step), _pure(bucket_by_cell)
-    ak = _pure(pair_and_abrade, {"numba": types.SimpleNamespace(get_thread_id=lambda: 0),
-                                 "prefetch": lambda a, i: None})  # a hint only: nothing to do in Python
+    tk, bk = _pure(random_walk_step), _pure(records_by_cell)
+    ak = _pure(pair_and_abrade, {"prefetch": lambda a, i: None})  # a hint only: nothing to do in Python
     p = A.params
     dt = 0.01
-    idx = np.zeros(state.capacity, dtype=np.int64)
-    fill = np.zeros((8, ctx.n_cells), dtype=np.int64)
+    idx = np.zeros(state.capacity, dtype=np.int32)
+    counts = np.zeros((8, ctx.n_cells), dtype=np.int64)
+    records = record_buffer(None, state.capacity, state.F.shape[0])
     ln_memo, u3_memo = np.zeros(state.capacity), np.full(state.capacity, np.nan)
     t_tr = t_ab = 0.0
     for _ in range(steps):
@@ -257,14 +258,12 @@ def _time_python(n, friction, steps=2):
         tk(state.F, state.status, state.cell, state.n, ctx.rngs["transport"], T.law, T.p,
            T.params["diffusivity"], dt, ctx.length, ctx.n_cells, T.reflect_offshore, ln_memo, u3_memo)
         t1 = time.perf_counter()
-        state.n = bk(state.status, state.cell, state.n, ctx.n_cells, A.start, idx, fill)[0]
-        F2, slot2 = state.spare()
-        scratch = cell_scratch(None, 1, int(np.max(np.diff(A.start))), state.F.shape[0])
-        ak(state.F, state.slot, idx, A.start, ctx.n_cells, ctx.rngs["pairing"], F2, slot2, state.status,
+        state.n = bk(state.F, state.slot, state.status, state.cell, state.n, ctx.n_cells, A.start, counts,
+                     records)[0]
+        ak(records, idx, A.start, ctx.n_cells, ctx.rngs["pairing"], state.F, state.slot, state.status,
            state.cell, p["rate"] * dt, A.nu_s, A.nu_r, A.law, A.scheme, p["max_rel_change"],
-           p["max_substeps"], p["sand_threshold"], False, scratch, state.sand_volume, A.stats, state.lith,
+           p["max_substeps"], p["sand_threshold"], False, state.sand_volume, A.stats, state.lith,
            A.erodibility, A.lone)
-        state.swap(F2, slot2)
         t2 = time.perf_counter()
         t_tr += t1 - t0
         t_ab += t2 - t1
@@ -359,7 +358,7 @@ from beachsim.beach.engine import diagnostics, state
 from beachsim.beach.processes import abrasion, export, transport
 kernels = {"transport.random_walk_step": transport.random_walk_step,
            "export.export_seaward": export.export_seaward,
-           "abrasion.bucket_by_cell": abrasion.bucket_by_cell, "abrasion.pair_and_abrade": abrasion.pair_and_abrade,
+           "abrasion.records_by_cell": abrasion.records_by_cell, "abrasion.pair_and_abrade": abrasion.pair_and_abrade,
            "abrasion.column_totals": abrasion.column_totals,
            "diagnostics.accumulate_statistics": diagnostics.accumulate_statistics, "state.cells_of": state.cells_of,
            "state.compact": state.compact}
@@ -462,10 +461,11 @@ def run(quick: bool = False) -> str:
         lines += ["", f"Two threads against one (wall, same N and configuration): {min(scal):.2f}x to "
                   f"{max(scal):.2f}x (target 1.8x, meaningful only when both cores are otherwise idle)."]
     lines += ["", f"Fixed cost per step (1 thread): {over[64]:.0f} us at N = 64, against {over[10**4]:.0f} us for "
-              f"a whole step at N = 10^4 ({100 * over[64] / over[10**4]:.0f} %; medians of wall time). Almost all of "
-              "it is the calls of the three kernels that take the tuple of eight numpy Generators: numba "
-              "unboxes each Generator on every call (about 3 us each); typing them is done once "
-              "(`beachsim.beach.engine.dispatch.KernelCall`), which took about 60 us off every step."]
+              f"a whole step at N = 10^4 ({100 * over[64] / over[10**4]:.0f} %; medians of wall time): three kernel "
+              "calls (numba's argument checks, the thread pool's start) and the processes' Python code. The random "
+              "streams are handed to the kernels packed once (`beachsim.beach.engine.dispatch.streams`); "
+              "unboxing a tuple of eight numpy Generators at every call cost about 8 us per generator, 190 us "
+              "per step, on this machine."]
     if mem:
         lines += ["", f"Memory at N = 10^7: the state arrays with the pairing buffer take {mem['0']['state']:.0f} "
                   f"bytes per pebble (capacity 1.25 N); the peak resident memory of a 2-step run grows by "

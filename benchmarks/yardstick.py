@@ -2,8 +2,10 @@
 
 The same work per pebble as one Strang step of the beach model on the ``combined`` scene
 (null-point transport, the unified collisional + friction10 flow), written as directly as
-possible and sharing no code with :mod:`beachsim` but the cache-prefetch hint
-(:mod:`beachsim.beach.engine.prefetch`, which changes no number):
+possible and sharing no code with :mod:`beachsim` but two helpers that change no number:
+the cache-prefetch hint (:mod:`beachsim.beach.engine.prefetch`) and the packed random streams
+(:func:`beachsim.beach.engine.dispatch.streams`, which spare numba unboxing eight generators
+at every call):
 
 * one record per pebble, ``R[i] = (x, u1, u2, u3, tau, pid)`` (48 bytes, one gather);
 * transport half-step (drift by size and flatness, one normal draw, reflection at both ends,
@@ -28,6 +30,7 @@ import numba
 import numpy as np
 from numba import prange
 
+from beachsim.beach.engine.dispatch import stream_tuple, streams
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 
 _jit = numba.njit(cache=True)
@@ -154,6 +157,7 @@ def transport(R, n, cell, count, gens, lnm, u3m, k, ln_fine, inv_ln_range, lengt
 
     ``lnm[i]``, ``u3m[i]``: the last ``log(2 u3)`` computed at position ``i`` and its ``u3`` (reused
     when equal: the half-step after abrasion and the next step's first see the same sizes)."""
+    gens = stream_tuple(gens)
     ns = len(gens)
     sig = math.sqrt(2.0 * D * dt)
     inv_dx = n_cells / length
@@ -204,6 +208,7 @@ def abrade(R, R2, n, cell, count, off, start, perm, gens, h, ns_, nr, fric, rk4,
             o[cell[i]] = j + 1
             for r in range(NREC):
                 R2[j, r] = R[i, r]
+    gens = stream_tuple(gens)
     for s in prange(n_streams):
         g = gens[s]
         for c in range(s * n_cells // n_streams, (s + 1) * n_cells // n_streams):
@@ -268,8 +273,8 @@ class Yardstick:
         self.stats = np.zeros((n_cells, 2), dtype=np.int64)
         ss = np.random.SeedSequence(seed)
         a, b = ss.spawn(2)
-        self.gt = tuple(np.random.default_rng(s) for s in a.spawn(n_streams))
-        self.gp = tuple(np.random.default_rng(s) for s in b.spawn(n_streams))
+        self.gt = streams(tuple(np.random.default_rng(s) for s in a.spawn(n_streams)))
+        self.gp = streams(tuple(np.random.default_rng(s) for s in b.spawn(n_streams)))
         self.n, self.n_cells = n, n_cells
         self.tp, self.ap = transport_params, abrasion_params  # tuples, see bench_beach
 

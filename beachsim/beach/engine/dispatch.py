@@ -1,44 +1,67 @@
-"""Calling a compiled kernel without re-typing its arguments on every call.
+"""Handing a kernel its random streams without unboxing every generator on every call.
 
-numba's dispatcher works out the numba type of every argument on each call; for the tuple of
-eight ``numpy.random.Generator`` streams the beach kernels take, that is a Python-level
-``typeof`` per generator, about half of the ~55 us a call costs (the other half unboxes the
-generators). A process calls its kernels with arguments of the same kinds at every step, so
-:class:`KernelCall` resolves the compiled overload once and then calls its entry point
-directly, after a cheap check that the arguments still have the kinds of that overload
-(array dtype, dimensions and contiguity, tuple length, Python type of the rest). Anything
-else goes through the dispatcher as usual, so the result is the same either way.
+A beach kernel takes the :data:`~beachsim.beach.engine.process.N_STREAMS` generators of its
+role. Called with a tuple of ``numpy.random.Generator``, numba types each generator in Python
+and unboxes it with three ``ctypes.cast`` calls: about 8 us per generator on this project's
+machine, 190 us per beach step for the three kernel calls, more than a whole step of 1000
+pebbles (``docs/performance.md``). :func:`streams` packs the tuple once into a numba structure
+(:class:`Streams`) that is typed and unboxed as one pointer, after which numba's own C-level
+argument check is cheaper than any Python-side shortcut. The kernels take either it or the
+plain tuple (:func:`stream_tuple`). The generators inside are the very same objects: draws
+advance their state, which checkpoints save and restore in place, so nothing else changes.
 """
 from __future__ import annotations
 
-import numpy as np
-from numba import typeof
+import numba
+from numba import types
+from numba.experimental import structref
+from numba.extending import overload
 
 
-def _kind(a):
-    if isinstance(a, np.ndarray):
-        return a.dtype, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous, a.flags.writeable
-    if isinstance(a, tuple):
-        return tuple, len(a), type(a[0]) if a else None
-    return type(a)
+@structref.register
+class StreamsType(types.StructRef):
+    """numba type of :class:`Streams`."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
 
 
-class KernelCall:
-    """``KernelCall(kernel)(*args)`` is ``kernel(*args)`` for a ``numba.njit`` dispatcher ``kernel``."""
+class Streams(structref.StructRefProxy):
+    """A tuple of ``numpy.random.Generator`` held by numba, for kernels called at every step (see :func:`streams`)."""
 
-    def __init__(self, kernel):
-        self.kernel = kernel
-        self._kinds = None
-        self._entry = None
+    @property
+    def gens(self):
+        """The tuple of generators."""
+        return _gens(self)
 
-    def __call__(self, *args):
-        if self._entry is not None and tuple(map(_kind, args)) == self._kinds:
-            return self._entry(*args)
-        out = self.kernel(*args)
-        try:
-            sig = tuple(typeof(a) for a in args)
-            self._entry = self.kernel.overloads[sig].entry_point
-            self._kinds = tuple(map(_kind, args))
-        except (KeyError, AttributeError, ValueError):  # not resolvable this way: keep the dispatcher
-            self._entry = None
-        return out
+
+structref.define_proxy(Streams, StreamsType, ["gens"])
+
+
+@numba.njit(cache=True)
+def _gens(st):
+    return st.gens
+
+
+@numba.njit(cache=True)
+def _pack(gens):
+    return Streams(gens)
+
+
+def streams(gens: tuple) -> Streams:
+    """The generators ``gens`` packed for cheap kernel calls (keep ``gens`` alive as long as the result)."""
+    return _pack(tuple(gens))
+
+
+def stream_tuple(gens):
+    """The tuple of generators of ``gens`` (a tuple, or a :class:`Streams`); also inside compiled kernels."""
+    return gens if isinstance(gens, tuple) else gens.gens
+
+
+@overload(stream_tuple)
+def _stream_tuple(gens):
+    if isinstance(gens, StreamsType):
+        return lambda gens: gens.gens
+    if isinstance(gens, types.BaseTuple):
+        return lambda gens: gens
+    return None

@@ -43,6 +43,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from beachsim.beach.engine.dispatch import streams as pack_streams
 from beachsim.beach.engine.state import ACTIVE, COLD_ROWS, HOT_ROWS, VARIABLES, PebbleState, Variable
 from beachsim.config.keys import ConfigError, Key
 
@@ -88,6 +89,17 @@ class Context:
     output_reads: frozenset = frozenset()
     seed: int = 0
     _extra: dict = field(default_factory=dict)
+    _packed: dict = field(default_factory=dict, repr=False)
+
+    def streams(self, role: str):
+        """``rngs[role]`` (a tuple of generators) packed once for the kernels (:func:`beachsim.beach.engine.dispatch.streams`).
+
+        The same generator objects: a kernel's draws advance them exactly as with the tuple.
+        """
+        packed = self._packed.get(role)
+        if packed is None or packed[0] is not self.rngs[role]:
+            packed = self._packed[role] = (self.rngs[role], pack_streams(self.rngs[role]))
+        return packed[1]
 
     def rng(self, role: str) -> np.random.Generator:
         """A generator of its own for ``role`` (a user process's name), independent of every other stream.

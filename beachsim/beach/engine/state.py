@@ -141,7 +141,6 @@ class PebbleState:
         self.C = np.zeros((len(COLD_ROWS), capacity))
         self.pid = np.zeros(capacity, dtype=np.int64)
         self.lith = np.zeros(capacity, dtype=np.int8)
-        self._spare = None  # second hot buffer, allocated on first use
         self.n = 0
         self.n_slots = 0
         self.next_pid = 0
@@ -153,17 +152,6 @@ class PebbleState:
     @property
     def capacity(self) -> int:
         return self.F.shape[1]
-
-    def spare(self):
-        """The second hot buffer ``(F, slot)`` of the same capacity (for out-of-place reordering)."""
-        if self._spare is None or self._spare[0].shape != self.F.shape:
-            self._spare = (np.empty_like(self.F), np.empty_like(self.slot))
-        return self._spare
-
-    def swap(self, F, slot) -> None:
-        """Make ``(F, slot)`` the current hot arrays (the old ones become the spare buffer)."""
-        self._spare = (self.F, self.slot)
-        self.F, self.slot = F, slot
 
     @staticmethod
     def _grown(arr, cap, used):
@@ -178,7 +166,6 @@ class PebbleState:
             cap = max(need, int(self.capacity * 1.5))
             for name in ("F", "slot", "status", "cell"):
                 setattr(self, name, self._grown(getattr(self, name), cap, self.n))
-            self._spare = None
         if self.n_slots + int(extra) > self.pid.size and self.n_slots > 2 * self.n:
             self.compact_slots()  # most slots belong to pebbles that left: reuse them
         need = self.n_slots + int(extra)

@@ -2,16 +2,15 @@
 
 Each abrasion step
 
-1. **bucket** (:func:`bucket_by_cell`): indices of the active pebbles grouped
-   by cell; pebbles that left during the previous step (status sand or
-   exported, volume already booked) are dropped here;
+1. **bucket** (:func:`records_by_cell`): one record per active pebble (its
+   hot rows and slot) grouped by cell; pebbles that left during the previous
+   step (status sand or exported, volume already booked) are dropped here;
 2. **pair** (in :func:`pair_and_abrade`): each cell's indices are put in
    uniformly random order (Fisher-Yates, one uniform draw per pebble) and
    neighbours ``(k, k+1), (k+2, k+3), ...`` of that order are the pairs: a
    uniformly random perfect matching of the cell. The pair is written back
-   *contiguously* into the spare buffer at positions ``k, k+1``, so after the
-   step the state is grouped by cell and the next step reads it almost in
-   order. With an odd count the last pebble of the random order is the odd
+   *contiguously* into the state at positions ``k, k+1``, so after the step
+   the state is grouped by cell and the next step reads it almost in order. With an odd count the last pebble of the random order is the odd
    one out: it is copied unchanged, not abraded in this step (each pebble
    sits out with probability ~ 1/n_c per step in a cell of n_c pebbles),
    unless ``abrasion.lone_abrader = "twin"``: then it is abraded by a
@@ -42,7 +41,7 @@ from numba import prange
 
 from beachsim.box.integrate import StepTooLargeError
 from beachsim.box.shape_time import shape_time_increment
-from beachsim.beach.engine.dispatch import KernelCall
+from beachsim.beach.engine.dispatch import stream_tuple
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 from beachsim.beach.engine.process import N_STREAMS, Context, Process
 from beachsim.config.keys import Key
@@ -56,16 +55,19 @@ ST_SAND, ST_FAIL, ST_SUB, ST_PAIRS = range(4)
 
 
 @numba.njit(parallel=True, cache=True)
-def bucket_by_cell(status, cell, n, n_cells, start, idx, counts):
-    """Indices of the active pebbles grouped by cell (stable); ``start`` gets the segment bounds.
+def records_by_cell(F, slot, status, cell, n, n_cells, start, counts, R):
+    """One record per active pebble, grouped by cell (stable), into ``R``; ``start`` gets the segment bounds.
 
     A counting sort in parallel over ``counts.shape[0]`` blocks of pebbles (``counts``,
     ``(blocks, n_cells)`` int64, is scratch): each block counts its pebbles per cell, the offsets
-    are laid out cell by cell and block by block, and each block scatters its indices. The result
-    is the same for any number of blocks or threads (cell-major, indices ascending). Returns the
-    number of active pebbles (pebbles that left are dropped here) and the largest count in a cell.
+    are laid out cell by cell and block by block, and each block copies its pebbles' hot rows and
+    slot (``R[j, :n_hot]``, ``R[j, n_hot]``) to their places, reading the state in order. The
+    result is the same for any number of blocks or threads (cell-major, indices ascending).
+    Pebbles that left (not ``ACTIVE``) are dropped here. Returns the number of active pebbles and
+    the largest count in a cell.
     """
     n_blocks = counts.shape[0]
+    nf = F.shape[0]
     for b in prange(n_blocks):
         cnt = counts[b]
         cnt[:] = 0
@@ -88,8 +90,11 @@ def bucket_by_cell(status, cell, n, n_cells, start, idx, counts):
         for i in range(b * n // n_blocks, (b + 1) * n // n_blocks):
             if status[i] == ACTIVE:
                 c = cell[i]
-                idx[fill[c]] = i
-                fill[c] += 1
+                j = fill[c]
+                fill[c] = j + 1
+                for r in range(nf):
+                    R[j, r] = F[r, i]
+                R[j, nf] = slot[i]
     return pos, largest
 
 
@@ -168,39 +173,38 @@ def _abrade_cell(Fd, a, e, slotd, lith, erod, lone, h, nu_s, nu_r, law, scheme, 
 
 
 @numba.njit(parallel=True, cache=True)
-def pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell, h, nu_s, nu_r, law, scheme,
-                     max_rel, max_sub, sand, track_tau, scratch, sand_volume, stats, lith, erod, lone):
-    """Shuffle each cell's pebbles, abrade neighbour pairs, write them contiguously into ``Fd``.
+def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s, nu_r, law, scheme, max_rel, max_sub,
+                    sand, track_tau, sand_volume, stats, lith, erod, lone):
+    """Shuffle each cell's pebbles, write neighbour pairs contiguously into the state and abrade them.
 
-    Stream ``s`` of ``gens`` serves the ``s``-th block of cells (so the result
-    does not depend on the number of threads). Each cell is done in passes that keep memory
-    access cheap at any N:
+    Stream ``s`` of ``gens`` serves the ``s``-th block of cells (so the result does not depend on
+    the number of threads). The cell's records (from :func:`records_by_cell`, the pebbles in index
+    order) are put in a uniformly random order and written back into the state's columns
+    ``start[c] .. start[c + 1]`` in that order, in passes that keep memory access cheap at any N:
 
-    1. its pebbles are copied in index order (``idx`` ascending: after the previous step they
-       are nearly contiguous) into one record per pebble (``scratch``: the hot rows and the
-       slot, 64 bytes), while ``idx`` becomes the identity of the cell's positions;
-    2. Fisher-Yates on those positions (one uniform draw per pebble; the same draws give the same
-       order as shuffling the indices themselves);
-    3. the records are gathered in that order into ``Fd`` (one cache line per pebble, independent
-       reads the processor overlaps; each record is prefetched :data:`PREFETCH_DISTANCE` pebbles
-       ahead, which keeps the gather's cost nearly flat once a cell outgrows the caches): pairs ``(k, k+1)`` become neighbours, with an odd count the
-       last one is the odd one out and is copied unchanged;
-    4. the pair steps run on the now contiguous segment (:func:`_abrade_cell`), shape time
+    1. Fisher-Yates on the cell's record positions (one uniform draw per pebble);
+    2. the records are gathered in that order into ``F`` and ``slot`` (one cache line per pebble,
+       independent reads the processor overlaps; each record is prefetched
+       :data:`PREFETCH_DISTANCE` pebbles ahead, which keeps the gather's cost nearly flat once a
+       cell outgrows the caches): pairs ``(k, k+1)`` become neighbours, with an odd count the last
+       one is the odd one out and is copied unchanged;
+    3. the pair steps run on the now contiguous segment (:func:`_abrade_cell`), shape time
        included (a hot row).
 
     Parameters
     ----------
-    F, slot : (n_hot, capacity) float64, (capacity,) int32
-        Hot rows ``x`` (m), ``u1, u2, u3`` (mm, sorted), ``tau`` (time/mm), ... and the cold slot of each
-        pebble (read).
-    idx, start : int64 arrays
-        Active pebbles grouped by cell and the segment bounds (from :func:`bucket_by_cell`); ``idx``
-        is overwritten (scratch).
+    R : (>= n active, >= n_hot + 1) float64
+        The records of :func:`records_by_cell` (read).
+    idx : (capacity,) int32 or int64
+        Scratch (the random order).
+    start : (n_cells + 1,) int64
+        Segment bounds of the cells in ``R``.
     n_cells : int
-    gens : tuple of numpy.random.Generator
+    gens : tuple of numpy.random.Generator, or their :class:`beachsim.beach.engine.dispatch.Streams`
         The pairing streams (``beachsim.beach.engine.process.N_STREAMS``).
-    Fd, slotd : arrays like ``F``, ``slot``
-        Written: the pebbles in the new, pair-contiguous order.
+    F, slot : (n_hot, capacity) float64, (capacity,) int32
+        Written: hot rows ``x`` (m), ``u1, u2, u3`` (mm, sorted), ``tau`` (time/mm), ... and the cold
+        slot of each pebble, in the new, pair-contiguous order.
     status, cell : (capacity,) int8, int32
         Rewritten for the new order (``SAND`` for pebbles ground to sand).
     h : float
@@ -212,9 +216,7 @@ def pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell,
     sand : float
         Sand threshold of the smallest half-axis, mm.
     track_tau : bool
-        Shape time grows in ``Fd`` (else it is copied unchanged).
-    scratch : (threads, largest cell, >= n_hot + 1) float64
-        Per-thread records of one cell (thread ``numba.get_thread_id()``).
+        Shape time grows in ``F`` (else it is copied unchanged).
     sand_volume : (n_cells,) float64
         Increased by the abraded volume and the pebbles ground to sand, mm^3.
     stats : (n_cells, 4) int64
@@ -227,48 +229,43 @@ def pair_and_abrade(F, slot, idx, start, n_cells, gens, Fd, slotd, status, cell,
         Abrade the unpaired pebble of an odd cell (also a pebble alone in its cell) against a virtual
         twin (the self-dual flow, see :data:`LONE_ABRADERS`); otherwise it is copied unchanged.
     """
+    gens = stream_tuple(gens)
     n_streams = len(gens)
     nf = F.shape[0]
+    width = R.shape[1]
     for s in prange(n_streams):
         g = gens[s]
-        B = scratch[numba.get_thread_id()]
         for c in range(s * n_cells // n_streams, (s + 1) * n_cells // n_streams):
             a, e = start[c], start[c + 1]
-            for k in range(e - a):
-                p = idx[a + k]
-                for r in range(nf):
-                    B[k, r] = F[r, p]
-                B[k, nf] = slot[p]
-                idx[a + k] = k
+            for k in range(a, e):
+                idx[k] = k
             for k in range(e - 1, a, -1):  # Fisher-Yates: a uniformly random order of the cell
                 j = a + int(g.random() * (k - a + 1))
                 if j > k:
                     j = k
                 idx[k], idx[j] = idx[j], idx[k]
-            width = B.shape[1]
             for k in range(a, e):
                 if k + PREFETCH_DISTANCE < e:  # a large cell's records are out of cache: ask ahead
-                    prefetch(B, idx[k + PREFETCH_DISTANCE] * width)
+                    prefetch(R, idx[k + PREFETCH_DISTANCE] * width)
                 j = idx[k]
                 for r in range(nf):
-                    Fd[r, k] = B[j, r]
-                slotd[k] = np.int32(B[j, nf])
+                    F[r, k] = R[j, r]
+                slot[k] = np.int32(R[j, nf])
             # filled after the gather: fewer streams written at once in its loop (8 streams cost ~8 ns)
             cell[a:e] = c
             status[a:e] = ACTIVE
-            sand_volume[c] += _abrade_cell(Fd, a, e, slotd, lith, erod, lone, h, nu_s, nu_r, law, scheme,
+            sand_volume[c] += _abrade_cell(F, a, e, slot, lith, erod, lone, h, nu_s, nu_r, law, scheme,
                                            max_rel, max_sub, sand, track_tau, status, stats[c])
 
 
-def cell_scratch(old, threads: int, largest: int, n_hot: int):
-    """Per-thread record buffers for :func:`pair_and_abrade`, 64-byte aligned rows; ``old`` if big enough."""
+def record_buffer(old, rows: int, n_hot: int):
+    """Records for :func:`records_by_cell`: ``rows`` rows of 64-byte aligned width ``max(8, n_hot + 1)``; ``old`` if big enough."""
     width = max(8, n_hot + 1)
-    if old is not None and old.shape[0] >= threads and old.shape[1] >= largest and old.shape[2] == width:
+    if old is not None and old.shape[0] >= rows and old.shape[1] == width:
         return old
-    rows = threads * max(largest, 1)
     raw = np.empty(rows * width + 8)
     shift = (-raw.ctypes.data % 64) // 8
-    return raw[shift:shift + rows * width].reshape(threads, max(largest, 1), width)
+    return raw[shift:shift + rows * width].reshape(rows, width)
 
 
 @numba.njit(cache=True)
@@ -337,10 +334,10 @@ class Abrasion(Process):
         self.scheme = SCHEMES[self.params["scheme"]]
         self.stats = np.zeros((ctx.n_cells, 4), dtype=np.int64)
         self.start = np.zeros(ctx.n_cells + 1, dtype=np.int64)
-        self.idx = np.zeros(0, dtype=np.int64)
-        self.counts = np.zeros((N_STREAMS, ctx.n_cells), dtype=np.int64)  # bucket_by_cell's scratch
-        self.scratch = None
-        self._pair = KernelCall(pair_and_abrade)  # the generator tuple is typed once, not every call
+        # scratch (not state: a checkpoint does not save it): the random order, the records by cell, the counts
+        self._idx = np.zeros(0, dtype=np.int32)
+        self._records = None
+        self._counts = np.zeros((N_STREAMS, ctx.n_cells), dtype=np.int64)
         # shape time costs two logs per pebble: accumulate it only when the output reads it (snapshots)
         self.track_tau = "tau" in ctx.output_reads
         self.pairs = 0
@@ -363,18 +360,17 @@ class Abrasion(Process):
             if dt == 0.0:  # calm: no impacts, nothing abrades (the state is left as it is)
                 return
         cap = state.capacity
-        if self.idx.size < cap:
-            self.idx = np.zeros(cap, dtype=np.int64)
+        if self._idx.size < cap:  # positions: int32 while they fit (half the traffic of the shuffle)
+            self._idx = np.zeros(cap, dtype=np.int32 if cap < 2**31 else np.int64)
         nc = self.ctx.n_cells
-        state.n, largest = bucket_by_cell(state.status, state.cell, state.n, nc, self.start, self.idx, self.counts)
-        F2, slot2 = state.spare()
-        self.scratch = cell_scratch(self.scratch, numba.get_num_threads(), largest, state.F.shape[0])
+        self._records = record_buffer(self._records, cap, state.F.shape[0])
+        state.n, _ = records_by_cell(state.F, state.slot, state.status, state.cell, state.n, nc, self.start,
+                                     self._counts, self._records)
         p = self.params
-        self._pair(state.F, state.slot, self.idx, self.start, nc, self.ctx.rngs["pairing"], F2, slot2,
-                   state.status, state.cell, p["rate"] * dt, self.nu_s, self.nu_r, self.law,
-                   self.scheme, p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
-                   self.scratch, state.sand_volume, self.stats, state.lith, self.erodibility, self.lone)
-        state.swap(F2, slot2)
+        pair_and_abrade(self._records, self._idx, self.start, nc, self.ctx.streams("pairing"), state.F, state.slot,
+                        state.status, state.cell, p["rate"] * dt, self.nu_s, self.nu_r, self.law, self.scheme,
+                        p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
+                        state.sand_volume, self.stats, state.lith, self.erodibility, self.lone)
         tot = column_totals(self.stats)
         state.totals["sand_count"] += float(tot[ST_SAND])
         self.pairs += tot[ST_PAIRS]

@@ -46,7 +46,7 @@ import numpy as np
 from numba import prange
 from scipy.special import ndtr
 
-from beachsim.beach.engine.dispatch import KernelCall
+from beachsim.beach.engine.dispatch import stream_tuple
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, X, PebbleState, cell_index
 from beachsim.config.keys import ConfigError, Key
@@ -233,7 +233,7 @@ def random_walk_step(F, status, cell, n, gens, law, p, D, dt, length, n_cells, r
         Only ``ACTIVE`` pebbles move; ``cell`` is updated.
     n : int
         Pebbles held.
-    gens : tuple of numpy.random.Generator
+    gens : tuple of numpy.random.Generator, or their :class:`beachsim.beach.engine.dispatch.Streams`
         The transport streams.
     law, p : int, float64 array
         Drift law code and packed parameters (:func:`law_parameters`).
@@ -244,6 +244,7 @@ def random_walk_step(F, status, cell, n, gens, law, p, D, dt, length, n_cells, r
     reflect_offshore : bool
         True: ``x = 0`` reflects; False: crossings (including Brownian-bridge ones) end at ``x < 0``.
     """
+    gens = stream_tuple(gens)
     n_streams = len(gens)
     sig = math.sqrt(2.0 * D * dt)
     inv_dx = n_cells / length
@@ -311,7 +312,6 @@ class Transport(Process):
         self.law, self.p = law_parameters(self.params, ctx.length)
         self.reflect_offshore = True  # export (a modifier of transport) makes it absorbing
         self.clock = None  # the forcing process's time change, if any
-        self._walk = KernelCall(random_walk_step)  # the generator tuple is typed once, not every call
         self._ln_memo = self._u3_memo = np.zeros(0)  # logs of sizes kept between half-steps (random_walk_step)
 
     @classmethod
@@ -341,7 +341,7 @@ class Transport(Process):
         if self._u3_memo.size < state.capacity:  # NaN equals no size: the first step computes every log
             self._ln_memo = np.zeros(state.capacity)
             self._u3_memo = np.full(state.capacity, np.nan)
-        self._walk(state.F, state.status, state.cell, state.n, self.ctx.rngs["transport"], self.law,
+        random_walk_step(state.F, state.status, state.cell, state.n, self.ctx.streams("transport"), self.law,
                    self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
                    self.reflect_offshore, self._ln_memo, self._u3_memo)
 
