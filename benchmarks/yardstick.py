@@ -9,9 +9,11 @@ at every call):
 
 * one record per pebble, ``R[i] = (x, u1, u2, u3, tau, pid)`` (48 bytes, one gather);
 * transport half-step (drift by size and flatness, one normal draw, reflection at both ends,
-  cell index), counting the pebbles of each (stream, cell);
+  cell index; the log of a size kept for the next half-step), counting the pebbles of each
+  (stream, cell);
 * a counting sort by cell (pebbles ground to sand are dropped there), Fisher-Yates pairing in
-  each cell (the records gathered in the random order, each prefetched a few ahead) with the odd one copied, the pair step written out by hand (three reciprocals per
+  each cell (int32 positions; the records gathered in the random order, each prefetched a few
+  ahead) with the odd one copied, the pair step written out by hand (three reciprocals per
   pebble and stage, the symmetric abrader coefficients, the model's sub-step, rejection and
   vanishing rules), abraded and vanished volume to the cell's sand, shape time
   ``integral dt / u3`` (when asked), the pebble id carried along;
@@ -265,7 +267,7 @@ class Yardstick:
         self.R2 = np.empty_like(self.R)
         self.cell = np.zeros(n, dtype=np.int32)
         self.lnm, self.u3m = np.zeros(n), np.full(n, np.nan)
-        self.perm = np.zeros(n, dtype=np.int64)
+        self.perm = np.zeros(n, dtype=np.int32)  # positions of the shuffle (the model uses int32 too)
         self.count = np.zeros((n_streams, n_cells), dtype=np.int64)
         self.off = np.zeros((n_streams, n_cells), dtype=np.int64)
         self.start = np.zeros(n_cells + 1, dtype=np.int64)

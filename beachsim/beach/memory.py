@@ -5,8 +5,9 @@ that size them:
 
 * per pebble slot (``initial.count``, and with ``supply`` its expected total
   ``supply.rate * time.t_end``, with the 1.5x growth of the arrays): the hot
-  arrays and their reordering buffer, the cold arrays, abrasion's bucket
-  index, and at t = 0 the sampling temporaries of the initial population;
+  and cold arrays, abrasion's records by cell and shuffle positions,
+  transport's remembered logs, and at t = 0 the sampling temporaries of the
+  initial population;
 * per cell (``domain.n_cells``) and bin (``output.length_bins``,
   ``output.shape_bins``): one output record's accumulators and the record;
 * with snapshots, one snapshot's per-pebble arrays;
@@ -34,16 +35,18 @@ from dataclasses import dataclass, field
 
 from beachsim.beach.engine.diagnostics import SNAPSHOT_META, ZINGG_CLASSES
 from beachsim.beach.engine.state import COLD_ROWS, HOT_ROWS
+from beachsim.beach.processes.abrasion import record_width
 from beachsim.config.keys import ConfigError
 
 #: bytes of one pebble slot: hot rows (f8) + slot (i4) + status (i1) + cell (i4)
 HOT_BYTES = 8 * len(HOT_ROWS) + 4 + 1 + 4
-#: the reordering buffer of the hot rows and slot (abrasion only)
-SPARE_BYTES = 8 * len(HOT_ROWS) + 4
+#: abrasion's records by cell (the hot rows and the slot, one cache line: ``record_width``) and
+#: its shuffle positions (i4)
+ABRASION_BYTES = 8 * record_width(len(HOT_ROWS)) + 4
+#: transport's remembered log of each position's size and the size it belongs to (2 f8)
+TRANSPORT_BYTES = 16
 #: cold rows (f8) + pid (i8) + lith (i1)
 COLD_BYTES = 8 * len(COLD_ROWS) + 8 + 1
-#: abrasion's bucket index (i8 per slot)
-INDEX_BYTES = 8
 #: sampling one pebble: length, y1, y2 and each round's draws and mask, then x, u1, u2, u3 and the cell
 SAMPLE_BYTES = 8 * 3 + (8 * 3 + 1 + 8) + 8 * 4 + 4
 #: one snapshot pebble (the snapshot variables)
@@ -102,7 +105,8 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False) -> MemoryEstimate:
         cold = max(cold, 1.5 * 2 * (count + supplied))  # cold slots are reused only past twice the pebbles held
         more = ["supply.rate", "time.t_end"]
         pebble_keys = more + pebble_keys if supplied > count else pebble_keys + more
-    per_slot = HOT_BYTES + (SPARE_BYTES + INDEX_BYTES if "abrasion" in procs else 0)
+    per_slot = (HOT_BYTES + (ABRASION_BYTES if "abrasion" in procs else 0)
+                + (TRANSPORT_BYTES if "transport" in procs else 0))
     est = MemoryEstimate()
     est.parts["pebble arrays"] = (slots * per_slot + cold * COLD_BYTES, pebble_keys)
     est.parts["initial sampling"] = (count * SAMPLE_BYTES, ["initial.count"])

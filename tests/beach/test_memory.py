@@ -21,9 +21,8 @@ def _cfg(**over):
 def _pebble_bytes(beach) -> int:
     st = beach.state
     b = sum(v.nbytes for v in vars(st).values() if isinstance(v, np.ndarray) and v.ndim and v.size > st.sand_volume.size)
-    if st._spare is not None:
-        b += sum(a.nbytes for a in st._spare)
-    return b + beach._driver.processes["abrasion"].idx.nbytes
+    ab, tr = beach._driver.processes["abrasion"], beach._driver.processes["transport"]
+    return b + ab._records.nbytes + ab._idx.nbytes + tr._ln_memo.nbytes + tr._u3_memo.nbytes
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])

@@ -258,9 +258,14 @@ def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s
                                            max_rel, max_sub, sand, track_tau, status, stats[c])
 
 
+def record_width(n_hot: int) -> int:
+    """float64 numbers per record of :func:`records_by_cell`: the hot rows and the slot, at least a cache line."""
+    return max(8, n_hot + 1)
+
+
 def record_buffer(old, rows: int, n_hot: int):
-    """Records for :func:`records_by_cell`: ``rows`` rows of 64-byte aligned width ``max(8, n_hot + 1)``; ``old`` if big enough."""
-    width = max(8, n_hot + 1)
+    """Records for :func:`records_by_cell`: ``rows`` 64-byte aligned rows of :func:`record_width`; ``old`` if big enough."""
+    width = record_width(n_hot)
     if old is not None and old.shape[0] >= rows and old.shape[1] == width:
         return old
     raw = np.empty(rows * width + 8)
