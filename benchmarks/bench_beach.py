@@ -418,14 +418,17 @@ def run(quick: bool = False) -> str:
              f"{worst:.0e} relative with the same sub-step counts on {total} random pairs). ns per pebble-step: "
              "median over repeated steps of the wall time and, in brackets, of the process CPU time (summed "
              "over threads); ratio = model / yardstick of those medians, CPU time first (it does not count "
-             "the time the process waits for a core on a shared machine; with two threads it includes the "
-             "thread pool's spinning, alike for both), wall time in brackets.", "",
+             "the time the process waits for a core on a shared machine), wall time in brackets. With two "
+             "threads the wall time is the figure to read: Linux books the CPU time of a pool thread that "
+             "never sleeps only at scheduler ticks (4 ms), so for steps of a few ms the CPU column is "
+             "quantised and can even fall below the wall time.", "",
              "The last column is the arithmetic floor (`benchmarks.yardstick.primitive_floor`, measured in the "
              "same process on one thread, CPU time): one log and two normal draws (the transport half-steps; "
              "the log of a size is reused by the next half-step when abrasion is not between them), "
              "one uniform draw (the shuffle), the pair steps of the same population's pairs read from contiguous "
              "memory (same sub-steps), and with shape time one more log, each timed alone; in brackets the "
-             "yardstick's CPU time over it. What the yardstick spends above the floor is moving data (sort by "
+             "yardstick's CPU time over it (one thread only: the CPU time of two threads also counts the pool's "
+             "waiting). What the yardstick spends above the floor is moving data (sort by "
              "cell, random-order gather, passes over memory).", "",
              "| N | threads | scheme | shape time | beachsim ns | yardstick ns | ratio CPU (wall) | step, ms | "
              "sub-steps per pair (model / yardstick) | floor ns (yardstick / floor) |",
@@ -435,27 +438,31 @@ def run(quick: bool = False) -> str:
                      f"{r['model']:.1f} ({r['model_cpu']:.0f}) | {r['yard']:.1f} ({r['yard_cpu']:.0f}) | "
                      f"{r['model_cpu'] / r['yard_cpu']:.2f} ({r['model'] / r['yard']:.2f}) | {r['step_ms']:.2f} | "
                      f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | {r['floor']['floor']:.0f} "
-                     f"({r['yard_cpu'] / r['floor']['floor']:.2f}) |")
+                     f"({r['yard_cpu'] / r['floor']['floor']:.2f}) |" if r["threads"] == 1 else
+                     f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | |")
     fl = rows[0]["floor"]
     lines += ["", f"Primitives on this machine (ns per call, one thread): log {fl['log']:.1f}, normal draw "
               f"{fl['normal']:.1f}, uniform draw {fl['uniform']:.1f}."]
-    worst_ratio = max(r["model_cpu"] / r["yard_cpu"] for r in rows)
-    lines += ["", f"Largest ratio (CPU time): {worst_ratio:.2f} (target of issue 13: 1.25, "
-              f"{'met' if worst_ratio <= 1.25 else 'not met'})."]
+    # one thread: CPU time (exact for the calling thread); two threads: wall time (Linux books a pool thread's
+    # CPU time only at scheduler ticks, so for steps of a few ms its CPU time is quantised)
+    worst_ratio = max(r["model_cpu"] / r["yard_cpu"] if r["threads"] == 1 else r["model"] / r["yard"] for r in rows)
+    lines += ["", f"Largest ratio (CPU time on one thread, wall time on two): {worst_ratio:.2f} (target of issue "
+              f"13: 1.25, {'met' if worst_ratio <= 1.25 else 'not met'})."]
     # flatness in N and thread scaling
     key = {(r["n"], r["threads"], r["scheme"], r["tau"]): r for r in rows}
     flat, scal = [], []
     for (n, t, sc, tau), r in key.items():
         if n == max(sizes) and n > 10**5 and (10**5, t, sc, tau) in key:
             span = [key[(m, t, sc, tau)] for m in sizes if m >= 10**5 and (m, t, sc, tau) in key]
+            mk, yk = ("model_cpu", "yard_cpu") if t == 1 else ("model", "yard")
             flat.append(f"{t} thread(s) {sc} shape time {'on' if tau else 'off'}: "
-                        f"{max(q['model_cpu'] for q in span) / min(q['model_cpu'] for q in span):.2f} (yardstick "
-                        f"{max(q['yard_cpu'] for q in span) / min(q['yard_cpu'] for q in span):.2f})")
+                        f"{max(q[mk] for q in span) / min(q[mk] for q in span):.2f} (yardstick "
+                        f"{max(q[yk] for q in span) / min(q[yk] for q in span):.2f})")
         if t == 2 and (n, 1, sc, tau) in key:
             scal.append(key[(n, 1, sc, tau)]["model"] / r["model"])
     if flat:
-        lines += ["", f"CPU time per pebble-step, largest over smallest for N = 1e5 to {max(sizes):.0e} (target: "
-                  "within 1.15): " +
+        lines += ["", f"Cost per pebble-step (CPU time on one thread, wall time on two), largest over smallest for "
+                  f"N = 1e5 to {max(sizes):.0e} (target: within 1.15): " +
                   "; ".join(flat) + "."]
     if scal:
         lines += ["", f"Two threads against one (wall, same N and configuration): {min(scal):.2f}x to "
