@@ -437,9 +437,9 @@ def run(quick: bool = False) -> str:
         lines.append(f"| {r['n']:.0e} | {r['threads']} | {r['scheme']} | {'on' if r['tau'] else 'off'} | "
                      f"{r['model']:.1f} ({r['model_cpu']:.0f}) | {r['yard']:.1f} ({r['yard_cpu']:.0f}) | "
                      f"{r['model_cpu'] / r['yard_cpu']:.2f} ({r['model'] / r['yard']:.2f}) | {r['step_ms']:.2f} | "
-                     f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | {r['floor']['floor']:.0f} "
-                     f"({r['yard_cpu'] / r['floor']['floor']:.2f}) |" if r["threads"] == 1 else
-                     f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | |")
+                     f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | " +
+                     (f"{r['floor']['floor']:.0f} ({r['yard_cpu'] / r['floor']['floor']:.2f}) |" if r["threads"] == 1
+                      else " |"))
     fl = rows[0]["floor"]
     lines += ["", f"Primitives on this machine (ns per call, one thread): log {fl['log']:.1f}, normal draw "
               f"{fl['normal']:.1f}, uniform draw {fl['uniform']:.1f}."]
