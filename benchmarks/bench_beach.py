@@ -118,8 +118,9 @@ def _compare(n, configs, repeat):
                      ab.params["max_substeps"])
             # the yardstick starts from the model's current pebbles
             ys.__init__(state.F[:4, :state.n][:, state.status[:state.n] == 0], ctx.n_cells, ys.tp, ys.ap)
-            _model_step(T, A, state, dt)  # warm-up (and compilation at the first configuration)
-            ys.step(dt, tau)
+            for _ in range(2):  # warm-up (and compilation at the first configuration)
+                _model_step(T, A, state, dt)
+                ys.step(dt, tau)
             if (scheme, tau) not in floors:  # the same initial population at every thread count
                 floors[(scheme, tau)] = primitive_floor(ys, dt, tau)
             wm, cm, wy, cy = [], [], [], []
@@ -397,7 +398,7 @@ def run(quick: bool = False) -> str:
         raise RuntimeError(f"yardstick pair step differs from pair_step_substepped: {mism} of {total} pairs with "
                            f"another sub-step count or status, largest relative difference {worst:.1e}")
     sizes = (10**4, 10**5) if quick else (10**4, 10**5, 10**6, 10**7)
-    repeats = {10**4: 41, 10**5: 15, 10**6: 7, 10**7: 3}
+    repeats = {10**4: 61, 10**5: 21, 10**6: 9, 10**7: 3}
     load0 = _load()
     rows = []
     for n in sizes:

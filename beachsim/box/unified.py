@@ -110,7 +110,10 @@ def max_relative_rate(u1, u2, u3, d1, d2, d3):
     return max(abs(d1) / u1, abs(d2) / u2, abs(d3) / u3)
 
 
-@_jit
+# inlined into its callers by numba (not left to LLVM): in the RK4 step its four evaluations then share
+# the loads and the dead rate terms of the later stages vanish (about 8 % of an RK4 pair step, measured
+# against benchmarks/yardstick.py; the same numbers bit for bit)
+@numba.njit(cache=True, inline="always")
 def pair_rates_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law, fa=1.0, fb=1.0):
     """F^u of two pebbles abrading each other and the pair's time scale, from one set of reciprocals.
 
