@@ -382,18 +382,11 @@ def _logs(x):
 
 
 @_jit
-def _normals(g, n):
+def _draws(g, n, normal):
+    """Sum of ``n`` standard normal (``normal``) or uniform draws (a predictable branch per draw)."""
     s = 0.0
     for _ in range(n):
-        s += g.standard_normal()
-    return s
-
-
-@_jit
-def _uniforms(g, n):
-    s = 0.0
-    for _ in range(n):
-        s += g.random()
+        s += g.standard_normal() if normal else g.random()
     return s
 
 
@@ -441,7 +434,7 @@ def primitive_floor(ys, dt, track_tau, repeat=5):
     m = 10**6
     x = np.random.default_rng(1).uniform(1.0, 100.0, m)
     g = np.random.default_rng(2)
-    timers = {"log": lambda: _logs(x), "normal": lambda: _normals(g, m), "uniform": lambda: _uniforms(g, m),
+    timers = {"log": lambda: _logs(x), "normal": lambda: _draws(g, m, True), "uniform": lambda: _draws(g, m, False),
               "pair": lambda: _pair_steps(P, rate * dt, ns_, nr, fric, rk4, max_rel, max_sub, sand)}
     per = {"log": m, "normal": m, "uniform": m, "pair": 2 * P.shape[0]}
     out = {}

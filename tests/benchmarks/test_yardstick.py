@@ -9,6 +9,7 @@ on the same draws.
 import math
 
 import numpy as np
+import pytest
 
 from benchmarks.yardstick import NREC, Yardstick, check_pair_step
 
@@ -44,3 +45,26 @@ def test_multibody_loop_follows_the_process():
 
     rate_model, rate_min, same = _against_minimal(16, 2000, "euler", 1)
     assert same and rate_model > 0 and rate_min > 0
+
+
+def test_primitive_floor_adds_up_and_times_the_population_s_own_pairs():
+    from benchmarks.yardstick import primitive_floor
+
+    rng = np.random.default_rng(1)
+    n = 4000
+    u3 = np.exp(rng.normal(np.log(20.0), 0.5, n))
+    F = np.vstack([rng.uniform(0, 30.0, n), 0.35 * u3, 0.6 * u3, u3])
+    ys = Yardstick(F, 30, (5.0, math.log(8.0), 1 / math.log(32.0), 30.0, 0.0, 0.5, 1.0),
+                   (1.0, 0.2, 0.3, 1, 0, 0.05, 1000))
+    ys.step(0.01, False)
+    sub = int(ys.stats[:, 0].sum())  # the step's sub-steps: the floor re-times these pairs
+    fl = primitive_floor(ys, 0.01, False, repeat=1)
+    assert all(fl[k] > 0 for k in ("log", "normal", "uniform", "pair"))
+    assert fl["floor"] == fl["log"] + 2 * fl["normal"] + fl["uniform"] + fl["pair"]
+    n_pairs = sum((int(ys.start[c + 1]) - int(ys.start[c])) // 2 for c in range(30))
+    # the same pairs, shrunk by one step of box time 0.01 (a relative change of ~1e-3 on axes of 7-40 mm):
+    # their sub-step counts (ceil(rate h / max_rel), 1 or 2 here) can change only at the boundary
+    assert fl["pair_substeps"] == pytest.approx(sub / n_pairs, rel=0.02)
+    assert 1.0 < fl["pair_substeps"] < 3.0
+    with_tau = primitive_floor(ys, 0.01, True, repeat=1)
+    assert with_tau["floor"] > with_tau["log"] + 2 * with_tau["normal"] + with_tau["uniform"] + with_tau["pair"] - 1e-9
