@@ -406,10 +406,11 @@ def primitive_floor(ys, dt, track_tau, repeat=5):
 
     What no implementation of the step can skip, each timed alone in a dependency-free loop on
     this machine: one log and two normal draws (the null point of the pebble's size after
-    abrasion, used by both transport half-steps, and their noise), one uniform draw (Fisher-Yates), the pair steps of this population's actual pairs
-    read from contiguous memory (same scheme, sub-steps and rejections), and with shape time one
-    more log per pebble. Everything the yardstick spends above it is moving data: the sort by
-    cell, the random-order gather, the passes over memory.
+    abrasion, used by both transport half-steps, and their noise), one uniform draw
+    (Fisher-Yates), the pair steps of this population's actual pairs read from contiguous
+    memory (same scheme, sub-steps and rejections), and with shape time one more log per
+    pebble. Everything the yardstick spends above it is moving data: the sort by cell, the
+    random-order gather, the passes over memory.
 
     Returns
     -------

@@ -92,9 +92,10 @@ class Context:
     _packed: dict = field(default_factory=dict, repr=False)
 
     def streams(self, role: str):
-        """``rngs[role]`` (a tuple of generators) packed once for the kernels (:func:`beachsim.beach.engine.dispatch.streams`).
+        """``rngs[role]`` (a tuple of generators) packed once for the kernels.
 
-        The same generator objects: a kernel's draws advance them exactly as with the tuple.
+        See :func:`beachsim.beach.engine.dispatch.streams`: the same generator objects, so a
+        kernel's draws advance them exactly as with the tuple.
         """
         packed = self._packed.get(role)
         if packed is None or packed[0] is not self.rngs[role]:

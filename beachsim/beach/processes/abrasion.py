@@ -10,8 +10,9 @@ Each abrasion step
    neighbours ``(k, k+1), (k+2, k+3), ...`` of that order are the pairs: a
    uniformly random perfect matching of the cell. The pair is written back
    *contiguously* into the state at positions ``k, k+1``, so after the step
-   the state is grouped by cell and the next step reads it almost in order. With an odd count the last pebble of the random order is the odd
-   one out: it is copied unchanged, not abraded in this step (each pebble
+   the state is grouped by cell and the next step reads it almost in order.
+   With an odd count the last pebble of the random order is the odd one
+   out: it is copied unchanged, not abraded in this step (each pebble
    sits out with probability ~ 1/n_c per step in a cell of n_c pebbles),
    unless ``abrasion.lone_abrader = "twin"``: then it is abraded by a
    virtual copy of itself (:func:`_abrade_lone`, the self-dual flow);
@@ -264,7 +265,10 @@ def record_width(n_hot: int) -> int:
 
 
 def record_buffer(old, rows: int, n_hot: int):
-    """Records for :func:`records_by_cell`: ``rows`` 64-byte aligned rows of :func:`record_width`; ``old`` if big enough."""
+    """Records for :func:`records_by_cell`: ``rows`` 64-byte aligned rows of :func:`record_width`.
+
+    ``old`` is returned when it is large enough.
+    """
     width = record_width(n_hot)
     if old is not None and old.shape[0] >= rows and old.shape[1] == width:
         return old
