@@ -260,7 +260,7 @@ def _time_python(n, friction, steps=2):
            T.params["diffusivity"], dt, ctx.length, ctx.n_cells, T.reflect_offshore, ln_memo, u3_memo)
         t1 = time.perf_counter()
         state.n = bk(state.F, state.slot, state.status, state.cell, state.n, ctx.n_cells, A.start, counts,
-                     records)[0]
+                     records)
         ak(records, idx, A.start, ctx.n_cells, ctx.rngs["pairing"], state.F, state.slot, state.status,
            state.cell, p["rate"] * dt, A.nu_s, A.nu_r, A.law, A.scheme, p["max_rel_change"],
            p["max_substeps"], p["sand_threshold"], False, state.sand_volume, A.stats, state.lith,

@@ -33,13 +33,12 @@ def test_records_by_cell_is_a_stable_sort_whatever_the_blocks_and_threads(blocks
     old = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
-        m, largest = records_by_cell(F, slot, status, cell, n, n_cells, start, np.zeros((blocks, n_cells),
+        m = records_by_cell(F, slot, status, cell, n, n_cells, start, np.zeros((blocks, n_cells),
                                                                                          dtype=np.int64), R)
     finally:
         numba.set_num_threads(old)
     assert m == keep.size
     counts = np.bincount(cell[keep], minlength=n_cells)
-    assert largest == counts.max()
     np.testing.assert_array_equal(np.diff(start), counts)
     np.testing.assert_array_equal(R[:m, :F.shape[0]], F[:, order].T)
     np.testing.assert_array_equal(R[:m, F.shape[0]], slot[order])

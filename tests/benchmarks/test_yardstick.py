@@ -20,13 +20,22 @@ def test_pair_step_equals_the_model_pair_step():
     assert worst < 1e-12
 
 
-def test_yardstick_beach_step_conserves_volume_and_ids():
-    rng = np.random.default_rng(0)
-    n = 3000
+def _yardstick(seed, n, rate, rk4):
+    """The yardstick on a lognormal population (median u3 20 mm, shapes (0.35, 0.6)) over 30 m, 30 cells.
+
+    Transport as `combined` (k = 5, fine / coarse lengths 8 / 256 mm, D = 0.5); friction10 with
+    nu_s = 0.2, nu_r = 0.3; sub-steps of at most 5 %; sand below 1 mm.
+    """
+    rng = np.random.default_rng(seed)
     u3 = np.exp(rng.normal(np.log(20.0), 0.5, n))
     F = np.vstack([rng.uniform(0, 30.0, n), 0.35 * u3, 0.6 * u3, u3])
     ys = Yardstick(F, 30, (5.0, math.log(8.0), 1 / math.log(32.0), 30.0, 0.0, 0.5, 1.0),
-                   (50.0, 0.2, 0.3, 1, 1, 0.05, 1000))
+                   (rate, 0.2, 0.3, 1, rk4, 0.05, 1000))
+    return F, ys
+
+
+def test_yardstick_beach_step_conserves_volume_and_ids():
+    F, ys = _yardstick(0, 3000, 50.0, 1)
     big = F[1] >= 1.0  # pebbles below the sand threshold at the start are dropped without booking
     v0 = (F[1, big] * F[2, big] * F[3, big]).sum()
     for _ in range(5):
@@ -50,12 +59,7 @@ def test_multibody_loop_follows_the_process():
 def test_primitive_floor_adds_up_and_times_the_population_s_own_pairs():
     from benchmarks.yardstick import primitive_floor
 
-    rng = np.random.default_rng(1)
-    n = 4000
-    u3 = np.exp(rng.normal(np.log(20.0), 0.5, n))
-    F = np.vstack([rng.uniform(0, 30.0, n), 0.35 * u3, 0.6 * u3, u3])
-    ys = Yardstick(F, 30, (5.0, math.log(8.0), 1 / math.log(32.0), 30.0, 0.0, 0.5, 1.0),
-                   (1.0, 0.2, 0.3, 1, 0, 0.05, 1000))
+    _, ys = _yardstick(1, 4000, 1.0, 0)
     ys.step(0.01, False)
     sub = int(ys.stats[:, 0].sum())  # the step's sub-steps: the floor re-times these pairs
     fl = primitive_floor(ys, 0.01, False, repeat=1)
@@ -66,5 +70,5 @@ def test_primitive_floor_adds_up_and_times_the_population_s_own_pairs():
     # their sub-step counts (ceil(rate h / max_rel), 1 or 2 here) can change only at the boundary
     assert fl["pair_substeps"] == pytest.approx(sub / n_pairs, rel=0.02)
     assert 1.0 < fl["pair_substeps"] < 3.0
-    with_tau = primitive_floor(ys, 0.01, True, repeat=1)
-    assert with_tau["floor"] > with_tau["log"] + 2 * with_tau["normal"] + with_tau["uniform"] + with_tau["pair"] - 1e-9
+    t = primitive_floor(ys, 0.01, True, repeat=1)  # shape time: one more log per pebble
+    assert t["floor"] == t["log"] + 2 * t["normal"] + t["uniform"] + t["pair"] + t["log"]

@@ -64,8 +64,7 @@ def records_by_cell(F, slot, status, cell, n, n_cells, start, counts, R):
     are laid out cell by cell and block by block, and each block copies its pebbles' hot rows and
     slot (``R[j, :n_hot]``, ``R[j, n_hot]``) to their places, reading the state in order. The
     result is the same for any number of blocks or threads (cell-major, indices ascending).
-    Pebbles that left (not ``ACTIVE``) are dropped here. Returns the number of active pebbles and
-    the largest count in a cell.
+    Pebbles that left (not ``ACTIVE``) are dropped here. Returns the number of active pebbles.
     """
     n_blocks = counts.shape[0]
     nf = F.shape[0]
@@ -76,15 +75,12 @@ def records_by_cell(F, slot, status, cell, n, n_cells, start, counts, R):
             if status[i] == ACTIVE:
                 cnt[cell[i]] += 1
     pos = 0
-    largest = 0
     for c in range(n_cells):
         start[c] = pos
-        first = pos
         for b in range(n_blocks):
             k = counts[b, c]
             counts[b, c] = pos
             pos += k
-        largest = max(largest, pos - first)
     start[n_cells] = pos
     for b in prange(n_blocks):
         fill = counts[b]
@@ -96,7 +92,7 @@ def records_by_cell(F, slot, status, cell, n, n_cells, start, counts, R):
                 for r in range(nf):
                     R[j, r] = F[r, i]
                 R[j, nf] = slot[i]
-    return pos, largest
+    return pos
 
 
 @numba.njit(cache=True)
@@ -373,8 +369,8 @@ class Abrasion(Process):
             self._idx = np.zeros(cap, dtype=np.int32 if cap < 2**31 else np.int64)
         nc = self.ctx.n_cells
         self._records = record_buffer(self._records, cap, state.F.shape[0])
-        state.n, _ = records_by_cell(state.F, state.slot, state.status, state.cell, state.n, nc, self.start,
-                                     self._counts, self._records)
+        state.n = records_by_cell(state.F, state.slot, state.status, state.cell, state.n, nc, self.start,
+                                  self._counts, self._records)
         p = self.params
         pair_and_abrade(self._records, self._idx, self.start, nc, self.ctx.streams("pairing"), state.F, state.slot,
                         state.status, state.cell, p["rate"] * dt, self.nu_s, self.nu_r, self.law, self.scheme,
