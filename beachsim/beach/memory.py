@@ -3,11 +3,12 @@
 :func:`estimate_memory` adds up the arrays a run allocates, from the keys
 that size them:
 
-* per pebble slot (``initial.count``, and with ``supply`` its expected total
-  ``supply.rate * time.t_end``, with the 1.5x growth of the arrays): the hot
-  and cold arrays, abrasion's records by cell and shuffle positions,
-  transport's remembered logs, and at t = 0 the sampling temporaries of the
-  initial population;
+* per pebble slot (``initial.count``, and the pebbles the processes add over
+  the run, ``Process.added_pebbles``, e.g. ``supply.rate * time.t_end``, with
+  the 1.5x growth of the arrays): the hot and cold arrays with the declared
+  per-pebble columns, each process's scratch (``Process.bytes_per_pebble``:
+  abrasion's records by cell and shuffle positions, transport's remembered
+  logs), and at t = 0 the sampling temporaries of the initial population;
 * per cell (``domain.n_cells``) and bin (``output.length_bins``,
   ``output.shape_bins``): one output record's accumulators and the record;
 * with snapshots, one snapshot's per-pebble arrays;
@@ -33,20 +34,17 @@ import os
 import sys
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from beachsim.beach.declarations import scene_classes, scene_registry
 from beachsim.beach.engine.diagnostics import SNAPSHOT_META, ZINGG_CLASSES
 from beachsim.beach.engine.state import COLD_ROWS, HOT_ROWS
-from beachsim.beach.processes.abrasion import record_width
 from beachsim.config.keys import ConfigError
 
 #: bytes of one pebble slot: hot rows (f8) + slot (i4) + status (i1) + cell (i4)
 HOT_BYTES = 8 * len(HOT_ROWS) + 4 + 1 + 4
-#: abrasion's records by cell (the hot rows and the slot, one cache line: ``record_width``) and
-#: its shuffle positions (i4)
-ABRASION_BYTES = 8 * record_width(len(HOT_ROWS)) + 4
-#: transport's remembered log of each position's size and the size it belongs to (2 f8)
-TRANSPORT_BYTES = 16
-#: cold rows (f8) + pid (i8) + lith (i1)
-COLD_BYTES = 8 * len(COLD_ROWS) + 8 + 1
+#: cold rows (f8) + pid (i8), before the declared per-pebble columns
+COLD_BYTES = 8 * len(COLD_ROWS) + 8
 #: sampling one pebble: length, y1, y2 and each round's draws and mask, then x, u1, u2, u3 and the cell
 SAMPLE_BYTES = 8 * 3 + (8 * 3 + 1 + 8) + 8 * 4 + 4
 #: one snapshot pebble (the snapshot variables)
@@ -91,24 +89,29 @@ def n_steps(cfg: dict) -> float:
     return max(1.0, math.ceil(steps - 1e-9)) if steps < 1e300 else math.inf
 
 
-def estimate_memory(cfg: dict, *, in_memory: bool = False) -> MemoryEstimate:
-    """Estimate of the memory a validated beach scene needs (module docstring), in bytes."""
-    procs = cfg["processes"]
+def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | None = None) -> MemoryEstimate:
+    """Estimate of the memory a validated beach scene needs (module docstring), in bytes.
+
+    ``processes``: user process classes of the scene (name -> class), as for ``Beach``.
+    """
+    classes = scene_classes(processes)
+    scene = [classes[n] for n in cfg["processes"]]
     ini, tm, o = cfg["initial"], cfg["time"], cfg["output"]
     count = float(ini["count"])
     pebble_keys = ["initial.count"]
     slots = 1.25 * count + 16
     cold = slots
-    if "supply" in procs:
-        supplied = float(cfg["supply"]["rate"]) * tm["t_end"]
-        slots = max(slots, 1.5 * (count + supplied))
-        cold = max(cold, 1.5 * 2 * (count + supplied))  # cold slots are reused only past twice the pebbles held
-        more = ["supply.rate", "time.t_end"]
-        pebble_keys = more + pebble_keys if supplied > count else pebble_keys + more
-    per_slot = (HOT_BYTES + (ABRASION_BYTES if "abrasion" in procs else 0)
-                + (TRANSPORT_BYTES if "transport" in procs else 0))
+    added = sum(cls.added_pebbles(cfg, tm["t_end"]) for cls in scene)
+    if added > 0:
+        slots = max(slots, 1.5 * (count + added))
+        cold = max(cold, 1.5 * 2 * (count + added))  # cold slots are reused only past twice the pebbles held
+        more = [k for cls in scene if cls.added_pebbles(cfg, tm["t_end"]) > 0 for k in cls.adds_pebbles_by]
+        more += ["time.t_end"]
+        pebble_keys = more + pebble_keys if added > count else pebble_keys + more
+    per_slot = HOT_BYTES + sum(cls.bytes_per_pebble(cfg) for cls in scene)
+    per_cold = COLD_BYTES + sum(np.dtype(v.dtype).itemsize for v in scene_registry(cfg, classes).columns.values())
     est = MemoryEstimate()
-    est.parts["pebble arrays"] = (slots * per_slot + cold * COLD_BYTES, pebble_keys)
+    est.parts["pebble arrays"] = (slots * per_slot + cold * per_cold, pebble_keys)
     est.parts["initial sampling"] = (count * SAMPLE_BYTES, ["initial.count"])
     nc, nl, ns = cfg["domain"]["n_cells"], o["length_bins"], o["shape_bins"]
     # accumulators (i8 / f8) and the record built from them, per cell

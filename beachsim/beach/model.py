@@ -11,9 +11,10 @@ import xarray as xr
 
 from beachsim import PAPER_REFERENCE, __version__
 from beachsim.beach.engine.cf import CONVENTIONS, open_output
-from beachsim.beach.engine.diagnostics import SNAPSHOT_READS, Diagnostics, Grid
+from beachsim.beach.declarations import scene_classes, scene_diagnostics, scene_registry
+from beachsim.beach.engine.diagnostics import SNAPSHOT_READS
 from beachsim.beach.engine.driver import Driver
-from beachsim.beach.engine.process import Context, make_rngs
+from beachsim.beach.engine.process import Context, link, make_rngs
 from beachsim.beach.engine.state import PebbleState
 from beachsim.beach.engine.checkpoint import Checkpoint, Checkpointer, ResumeError, check_same_code, \
     check_same_scene, code_digest, process_numbers, read_attr
@@ -21,7 +22,6 @@ from beachsim.beach.engine.output_files import OutputPaths, check_target, replac
 from beachsim.beach.engine.writer import MemoryWriter, NetCDFWriter, RecordsDamaged
 from beachsim.beach.memory import check_resources
 from beachsim.beach.population import add_population
-from beachsim.beach.processes import PROCESSES
 from beachsim.beach.schema import validate_config
 from beachsim.config.keys import ConfigError
 
@@ -59,12 +59,14 @@ class Beach:
     def __init__(self, config: dict, *, source: str = "<config>", processes: dict | None = None):
         extra = dict(processes or {})
         self.config = validate_config(config, source, processes=extra)  # checks the declarations too
-        self.classes = {**PROCESSES, **extra}
+        self.classes = scene_classes(extra)
         self.source = source
         if self.config["threads"] > numba.config.NUMBA_NUM_THREADS:
             raise ConfigError(source, "threads", f"must be <= {numba.config.NUMBA_NUM_THREADS} (numba's thread "
                               f"pool on this machine); got {self.config['threads']}")
         self.state: PebbleState | None = None
+        self.registry = None  # the scene's declarations (beachsim.beach.engine.variables.Registry), when built
+        self.clock = None  # the scene's time forcing (Process.forced_clock), when built
         self._driver: Driver | None = None
         self.output_paths: OutputPaths | None = None  # the files of the last run to a file
         self.checkpoints: Checkpointer | None = None  # its checkpoint hook (counts, bytes, seconds)
@@ -91,23 +93,27 @@ class Beach:
         cfg = self.config
         d = cfg["domain"]
         reads = SNAPSHOT_READS if cfg["output"]["snapshot_times"] else frozenset()
+        self.registry = scene_registry(cfg, self.classes)
         ctx = Context(length=d["length"], n_cells=d["n_cells"], dx=d["length"] / d["n_cells"],
-                      rngs=make_rngs(cfg["seed"]), names=tuple(cfg["processes"]), output_reads=reads,
-                      seed=cfg["seed"])
+                      rngs=make_rngs(cfg["seed"], self.registry.streams.values()), names=tuple(cfg["processes"]),
+                      output_reads=reads, seed=cfg["seed"])
         procs = {n: self.classes[n](cfg, ctx) for n in cfg["processes"]}
-        for p in procs.values():  # declared relations: friction changes abrasion, export transport
-            for target in p.modifies:
-                if target in procs:
-                    p.modify(procs[target])
+        link(procs)  # declared links: friction sets abrasion's law, export transport's boundary, ...
+        clocks = [p for p in procs.values() if p.forced_clock() is not None]
+        if len(clocks) > 1:
+            raise ConfigError(self.source, "processes", f"{[p.name for p in clocks]} each force the clocks; a "
+                              "scene may run one time forcing")
+        self.clock = clocks[0].forced_clock() if clocks else None
         return ctx, procs
 
     def _build(self):
         cfg = self.config
         ctx, procs = self._build_processes()
         ini = cfg["initial"]
-        # room for the initial pebbles and some supply; the arrays grow (x1.5) and reuse slots when needed
-        extra = cfg["supply"]["rate"] * 20 * cfg["time"]["dt"] if "supply" in procs else 0
-        state = PebbleState(ctx.n_cells, capacity=int(1.25 * ini["count"] + extra) + 16)
+        # room for the initial pebbles and what the processes add over 20 steps; the arrays grow (x1.5)
+        # and reuse slots when needed
+        extra = sum(self.classes[n].added_pebbles(cfg, 20 * cfg["time"]["dt"]) for n in cfg["processes"])
+        state = PebbleState(ctx.n_cells, capacity=int(1.25 * ini["count"] + extra) + 16, registry=self.registry)
         state.totals["initial_volume"] = add_population(
             state, ctx.rngs["initial"], ini["count"], ini, cfg["abrasion"]["sand_threshold"], ctx, 0.0, "initial")
         for p in procs.values():  # per-pebble variables of the initial pebbles owned by a process
@@ -133,18 +139,19 @@ class Beach:
             "initial_count": state.n,
             "initial_volume": state.totals["initial_volume"],
         }
-        attrs.update(self._grid(procs).global_attrs)
+        attrs.update(self._diagnostics(procs).grid.global_attrs)
         for p in procs.values():
             attrs.update(p.attrs())
         return attrs
 
-    def _grid(self, procs) -> Grid:
-        grid = Grid(self.config)
+    def _diagnostics(self, procs):
+        diag = scene_diagnostics(self.config, self.classes, procs.values())
         # a process may give the model time a clock (forcing: seconds since its record's origin)
         for p in procs.values():
-            if hasattr(p, "time_clock"):
-                grid.set_clock(**p.time_clock())
-        return grid
+            clock = p.time_clock()
+            if clock is not None:
+                diag.grid.set_clock(**clock)
+        return diag
 
     def run(self, out: str | os.PathLike | None = None, *, stop=None, load: bool = True, hooks=(),
             overwrite: bool = False, checkpoint_seconds: float | None = 60.0,
@@ -200,9 +207,9 @@ class Beach:
         check_resources(cfg, self.source, in_memory=out is None)
         if out is None:
             ctx, procs, state = self._build()
-            grid = self._grid(procs)
-            diag = Diagnostics(cfg, grid)
-            writer = MemoryWriter(grid, diag.names, self._attrs(procs, state), bool(cfg["output"]["snapshot_times"]))
+            diag = self._diagnostics(procs)
+            writer = MemoryWriter(diag.grid, diag.outputs, self._attrs(procs, state),
+                                  bool(cfg["output"]["snapshot_times"]), diag.snapshots)
             self._drive(procs, state, diag, writer, hooks, stop)
             return writer.dataset()
         paths = check_target(out, overwrite=overwrite)
@@ -226,7 +233,7 @@ class Beach:
 
     def _drive(self, procs, state, diag, writer, hooks, stop, **kw):
         self.state = state
-        self._driver = Driver(self.config, procs, state, diag, writer, hooks=hooks)
+        self._driver = Driver(self.config, procs, state, diag, writer, hooks=hooks, clock=self.clock)
         if self._stop_early:
             self._driver.request_stop()
         try:
@@ -236,17 +243,18 @@ class Beach:
 
     def _run_to_file(self, paths, procs, state, attrs, hooks, stop, load, ckpt, copy=None, start=0, next_snap=0):
         cfg = self.config
-        grid = self._grid(procs)
-        diag = Diagnostics(cfg, grid)
+        diag = self._diagnostics(procs)
+        grid = diag.grid
         snaps = bool(cfg["output"]["snapshot_times"])
         self.output_paths = paths
         if copy is None:
-            writer = NetCDFWriter(paths.partial, grid, diag.names, attrs, snaps, cfg["output"]["complevel"])
+            writer = NetCDFWriter(paths.partial, grid, diag.outputs, attrs, snaps, diag.snapshots,
+                                  cfg["output"]["complevel"])
             writer.open_journal(paths.journal)
         else:  # a resumed run: the earlier records first, then replace partial file and journal by renames
             tmp = paths.partial.with_name(paths.partial.name + ".tmp")
             tmp_j = paths.journal.with_name(paths.journal.name + ".tmp")
-            writer = NetCDFWriter(tmp, grid, diag.names, attrs, snaps, cfg["output"]["complevel"])
+            writer = NetCDFWriter(tmp, grid, diag.outputs, attrs, snaps, diag.snapshots, cfg["output"]["complevel"])
             writer.open_journal(tmp_j)
             try:
                 writer.copy_records(*copy)
@@ -327,7 +335,7 @@ class Beach:
             return open_output(paths.target, load=load, decode_coords="all")
         ctx, procs = self._build_processes()
         baseline = process_numbers(procs)
-        state = PebbleState(ctx.n_cells, capacity=16)
+        state = PebbleState(ctx.n_cells, capacity=16, registry=self.registry)
         ck.restore(state, ctx, procs)
         attrs = dict(ck.meta["attrs"])
         attrs["config_json"] = json.dumps(cfg, sort_keys=True)
@@ -336,7 +344,7 @@ class Beach:
         n_time = 1 + step // every  # an extended run drops a completed run's last record off the output grid
         digests = dict(w.get("digests") or {})
         if n_time != w["n_time"]:
-            digests = {k: v for k, v in digests.items() if k not in ("time", *Diagnostics(cfg, Grid(cfg)).names)}
+            digests = {k: v for k, v in digests.items() if k not in ("time", *self._diagnostics(procs).names)}
         journal = None
         if w.get("journal_bytes") and n_time == w["n_time"] and paths.journal.is_file():
             journal = (paths.journal, w["journal_bytes"])

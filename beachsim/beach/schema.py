@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from beachsim.beach.engine.diagnostics import DIAGNOSTICS
+from beachsim.beach.engine.diagnostics import diagnostic_names
 from beachsim.beach.engine.process import Process, check_declarations, check_relations
 from beachsim.beach.population import check_population, population_keys
 from beachsim.beach.processes import PROCESSES
@@ -31,6 +31,8 @@ __all__ = ["ConfigError", "Key", "BASE_SCHEMA", "SCHEMA", "PROCESS_NAMES", "DIAG
 
 #: names a scene may list in ``processes`` (the shipped process classes)
 PROCESS_NAMES = tuple(PROCESSES)
+#: the diagnostics ``output.diagnostics`` may list with the shipped processes (the engine's, then theirs)
+DIAGNOSTICS = diagnostic_names(PROCESSES.values())
 
 #: the model's own keys (section -> key -> Key; top-level Keys directly); process sections are added
 BASE_SCHEMA: dict[str, Any] = {
@@ -133,6 +135,10 @@ def build_schema(classes: dict[str, type[Process]] | None = None) -> dict[str, A
         out[name] = decl
     p = BASE_SCHEMA["processes"]
     out["processes"] = Key(p.type, p.default, p.unit, p.doc, choices=tuple(classes))
+    # the diagnostics are those the engine and the classes declare (a user's process may add one)
+    d = BASE_SCHEMA["output"]["diagnostics"]
+    names = diagnostic_names(classes.values())
+    out["output"] = {**out["output"], "diagnostics": Key(d.type, list(names), d.unit, d.doc, choices=names)}
     return out
 
 
@@ -186,18 +192,17 @@ def validate_config(cfg: dict, source: str = "<config>", *, processes: dict[str,
         # the level fills the numerical keys the scene does not set itself (explicit keys win),
         # before the defaults are filled so that a written key is told apart from a default
         schema["accuracy"].check(cfg["accuracy"], "accuracy", source)
-        cfg = apply_level(cfg, "beach", time_step=lambda level, raw: beach_time_step(level, raw, schema),
+        cfg = apply_level(cfg, "beach", time_step=lambda level, raw: beach_time_step(level, raw, schema, classes),
                           source=source)
     out = validate_sections(cfg, schema, source)
     check_relations(out["processes"], classes, source)
     _check_base(out, source)
-    for cls in classes.values():
-        if cls.parameters or cls.name in out["processes"]:
-            cls.check_config(out, source)
+    for name in out["processes"]:  # the constraints of the processes the scene runs, and only those
+        classes[name].check_config(out, source)
     return out
 
 
-def beach_time_step(level: str | None, scene: dict, schema: dict | None = None) -> float:
+def beach_time_step(level: str | None, scene: dict, schema: dict | None = None, classes=None) -> float:
     """The level's ``time.dt`` for a raw beach scene (model time units).
 
     The level's ``beach_dt`` was measured on scenes with ``abrasion.rate = 1``
@@ -208,6 +213,8 @@ def beach_time_step(level: str | None, scene: dict, schema: dict | None = None) 
     (a term only when the scene runs that process, the null-point law for
     the transport term; keys the scene does not set take the schema's
     defaults of ``schema``, by default :data:`SCHEMA`). It is never enlarged.
+    Each term is the process's own ``Process.time_step_limit`` (``classes``:
+    name -> class, default the shipped ones).
     """
     level = DEFAULT_LEVEL if level is None else level
     check_choice(level, "accuracy", LEVEL_NAMES)
@@ -220,14 +227,13 @@ def beach_time_step(level: str | None, scene: dict, schema: dict | None = None) 
 
     procs = scene.get("processes", schema["processes"].default)
     dt = lv.beach_dt
-    if "abrasion" in procs:
-        rate = float(get("abrasion", "rate"))
-        if rate > 1.0:
-            dt = min(dt, lv.beach_dt / rate)
-    if "transport" in procs and get("transport", "law") == "null_point":
-        k = float(get("transport", "restoring_rate"))
-        if k > 0.0:
-            dt = min(dt, lv.beach_kdt / k)
+    for name in procs:  # each process caps the step by its own dimensionless step (Process.time_step_limit)
+        cls = classes.get(name) if classes is not None else PROCESSES.get(name)
+        if cls is None:
+            continue  # an unknown name: validation reports it
+        cap = cls.time_step_limit(lv, lambda key, sec=cls.section: get(sec, key))
+        if cap is not None:
+            dt = min(dt, cap)
     return dt
 
 

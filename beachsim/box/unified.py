@@ -120,7 +120,7 @@ def pair_rates_scale(u1, u2, u3, v1, v2, v3, nu_s, nu_r, law, fa=1.0, fb=1.0):
     The only place where a pair's rates are formed: six divisions (``1 / u_i``, ``1 / v_i``)
     serve the curvatures, the friction ratios and the relative rate. ``fa`` and ``fb``
     (dimensionless, > 0) multiply pebble ``u``'s and pebble ``v``'s rates (the beach model's
-    lithologies, :mod:`beachsim.beach.lithology`); with the default 1 the products are exact, so
+    lithologies, :mod:`beachsim.beach.processes.erodibility`); with the default 1 the products are exact, so
     the unscaled flow is unchanged bit for bit.
 
     Returns

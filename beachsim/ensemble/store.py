@@ -28,7 +28,8 @@ import numpy as np
 import xarray as xr
 
 from beachsim import __version__
-from beachsim.beach.engine.diagnostics import META, TIME_ATTRS, Diagnostics, Grid
+from beachsim.beach.declarations import scene_classes, scene_diagnostics
+from beachsim.beach.engine.diagnostics import TIME_ATTRS
 from beachsim.beach.engine.driver import Driver
 
 PENDING, COMPLETED, FAILED = 0, 1, 2
@@ -47,21 +48,22 @@ def output_times(cfg: dict) -> np.ndarray:
     return np.array([k * drv.dt for k in ks], dtype=float)
 
 
-def layout(cfg: dict) -> tuple[dict, dict, np.ndarray]:
+def layout(cfg: dict, processes: dict | None = None) -> tuple[dict, dict, np.ndarray]:
     """``(coords, variables, times)`` of a single run's gridded output.
 
     ``coords``: name -> (dims, values, attrs) of the grid; ``variables``: name
-    -> (dims, dtype, attrs) of the diagnostics the scene writes.
+    -> (dims, dtype, attrs) of the outputs the scene writes, from the same
+    declarations as a single run's file (``processes``: the user's process
+    classes, name -> class).
     """
-    grid = Grid(cfg)
-    names = Diagnostics(cfg, grid).names
+    diag = scene_diagnostics(cfg, scene_classes(processes))
+    grid = diag.grid
     variables = {}
-    for k in names:
-        dims, dtype, attrs, _ = META[k]
-        attrs = dict(attrs)
-        if grid.geolocated and "x" in dims:
+    for k, o in diag.outputs.items():
+        attrs = dict(o.attrs)
+        if grid.geolocated and "x" in o.dims:
             attrs["coordinates"] = "lon lat"
-        variables[k] = (dims, dtype, attrs)
+        variables[k] = (o.file_dims, o.dtype, attrs)
     return dict(grid.coords), variables, output_times(cfg)
 
 
@@ -103,7 +105,7 @@ def template(plan) -> xr.Dataset:
     """
     import dask.array as da
 
-    lays = [layout(c) for c in plan.configs]
+    lays = [layout(c, plan.scene.processes) for c in plan.configs]
     for c, lay in zip(plan.cases, lays):
         if not _same_layout(lays[0], lay):
             raise ValueError(f"sweep case {c.index} ({', '.join(c.overrides)}) changes the output grid (cells, "

@@ -5,14 +5,16 @@ to a temporary file and renamed, so a kill leaves the previous one intact)
 holds
 
 * every array of the pebble state and its scalars and totals, found by
-  iterating over the state's attributes (a new per-pebble array is saved
-  without changes here; an attribute of a type this module cannot save is
-  an error, never silently dropped);
+  iterating over the state's attributes, the declared per-pebble columns and
+  per-cell variables included (a new declared variable is saved without
+  changes here; an attribute of a type this module cannot save is an error,
+  never silently dropped);
 * the state of every random generator of the run, each stream of the
   parallel kernels and every stream a user process asked for
-  (:meth:`beachsim.beach.engine.process.Context.rng`);
-* each process's numbers and arrays (counters such as abrasion's pair count;
-  a process may define ``checkpoint_state()`` / ``restore_state(d)`` instead);
+  (:meth:`beachsim.beach.engine.process.Context.user_streams`);
+* what each process's ``checkpoint_state()`` gives (by default its public
+  numbers and arrays, e.g. abrasion's pair count), put back by its
+  ``restore_state()``;
 * the step counter, the snapshot times done, the writer's record counts, the
   scene (``config_json``), the output's global attributes, the code version
   and a digest of the package's source.
@@ -34,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-FORMAT = 1
+FORMAT = 2  # 2: declared columns and cell variables (state.columns/NAME, state.cells/NAME)
 _STATE, _PROC = "state.", "process."
 #: keys a resumed scene may change: a later end time extends the run; the thread count changes no result
 RESUMABLE_CHANGES = ("time.t_end", "threads")
@@ -109,8 +111,12 @@ def _number(v):
     return float(v)
 
 
-def _split_attrs(obj, *, strict: bool, what: str):
-    """``(arrays, numbers, dicts of numbers)`` among the public attributes of ``obj``."""
+def _split_attrs(obj, *, what: str):
+    """``(arrays, numbers, dicts of numbers)`` among the public attributes of ``obj``.
+
+    A dict of arrays (the state's declared ``columns`` and ``cells``) is saved as
+    arrays named ``attr/key``. Any other type is an error, never silently dropped.
+    """
     arrays, numbers, tables = {}, {}, {}
     for k, v in vars(obj).items():
         if k.startswith("_"):
@@ -121,7 +127,9 @@ def _split_attrs(obj, *, strict: bool, what: str):
             numbers[k] = _number(v)
         elif isinstance(v, dict) and all(isinstance(x, (int, float, np.integer, np.floating)) for x in v.values()):
             tables[k] = {a: _number(b) for a, b in v.items()}
-        elif strict:
+        elif isinstance(v, dict) and all(isinstance(x, np.ndarray) for x in v.values()):
+            arrays.update({f"{k}/{name}": x for name, x in v.items()})
+        else:
             raise TypeError(f"{what}.{k} is a {type(v).__name__}, which a checkpoint cannot save; keep state in "
                             "numpy arrays, numbers or dicts of numbers (or prefix scratch with '_')")
     return arrays, numbers, tables
@@ -136,7 +144,7 @@ def _generators(ctx) -> dict:
 
 def process_numbers(processes: dict) -> dict:
     """The numbers of each process as built (before a run): a checkpoint saves only those the run changed."""
-    return {name: _split_attrs(p, strict=False, what=name)[1] for name, p in processes.items()}
+    return {name: dict(p.checkpoint_state().get("numbers", {})) for name, p in processes.items()}
 
 
 def capture(driver, ctx, meta: dict, baseline: dict | None = None) -> tuple[dict, dict]:
@@ -149,17 +157,16 @@ def capture(driver, ctx, meta: dict, baseline: dict | None = None) -> tuple[dict
     """
     state = driver.state
     baseline = baseline or {}
-    s_arr, s_num, s_tab = _split_attrs(state, strict=True, what="PebbleState")
+    s_arr, s_num, s_tab = _split_attrs(state, what="PebbleState")
     arrays = {_STATE + k: v for k, v in s_arr.items()}
     procs = {}
     for name, p in driver.processes.items():
-        if callable(getattr(p, "checkpoint_state", None)):
-            procs[name] = {"custom": p.checkpoint_state()}
-            continue
-        p_arr, p_num, _ = _split_attrs(p, strict=False, what=name)
+        saved = p.checkpoint_state()
+        p_arr, p_num = saved.get("arrays", {}), saved.get("numbers", {})
+        extra = {k: v for k, v in saved.items() if k not in ("arrays", "numbers")}
         arrays.update({f"{_PROC}{name}.{k}": v for k, v in p_arr.items()})
         base = baseline.get(name, {})
-        procs[name] = {"numbers": {k: v for k, v in p_num.items() if k not in base or base[k] != v}}
+        procs[name] = {"numbers": {k: v for k, v in p_num.items() if k not in base or base[k] != v}, "other": extra}
     w = driver.writer
     m = dict(meta)
     m.update(format=FORMAT, step=driver.steps_done, n_steps=driver.n_steps, next_snap=driver.next_snap,
@@ -167,7 +174,7 @@ def capture(driver, ctx, meta: dict, baseline: dict | None = None) -> tuple[dict
                      "digests": w.digests() if callable(getattr(w, "digests", None)) else None,
                      "journal_bytes": w.sync_journal() if callable(getattr(w, "sync_journal", None)) else None},
              state_numbers=s_num, state_tables=s_tab, processes=procs,
-             rngs=_generators(ctx), user_rngs={r: g.bit_generator.state for r, g in ctx._extra.items()})
+             rngs=_generators(ctx), user_rngs={r: g.bit_generator.state for r, g in ctx.user_streams().items()})
     return arrays, m
 
 
@@ -212,12 +219,15 @@ class Checkpoint:
         m = self.meta
         for k, v in self.arrays.items():
             if k.startswith(_STATE):
-                setattr(state, k[len(_STATE):], np.ascontiguousarray(v))
+                attr, _, name = k[len(_STATE):].partition("/")
+                if name:  # a declared column or cell variable
+                    getattr(state, attr)[name] = np.ascontiguousarray(v)
+                else:
+                    setattr(state, attr, np.ascontiguousarray(v))
         for k, v in m["state_numbers"].items():
             setattr(state, k, v)
         for k, v in m["state_tables"].items():
             setattr(state, k, dict(v))
-        state._spare = None
         for role, st in m["rngs"].items():
             g = ctx.rngs[role]
             if isinstance(g, tuple):
@@ -228,16 +238,9 @@ class Checkpoint:
         for role, st in m["user_rngs"].items():
             ctx.rng(role).bit_generator.state = st
         for name, d in m["processes"].items():
-            p = processes[name]
-            if "custom" in d:
-                p.restore_state(d["custom"])
-                continue
-            for k, v in d["numbers"].items():
-                setattr(p, k, v)
             pre = f"{_PROC}{name}."
-            for k, v in self.arrays.items():
-                if k.startswith(pre):
-                    setattr(p, k[len(pre):], np.ascontiguousarray(v))
+            arrays = {k[len(pre):]: v for k, v in self.arrays.items() if k.startswith(pre)}
+            processes[name].restore_state({"arrays": arrays, "numbers": d["numbers"], **d.get("other", {})})
 
 
 class Checkpointer:

@@ -1,9 +1,9 @@
 """Statistics of the pebble state accumulated in compiled code at output times, and their metadata.
 
 :class:`Grid` holds the output coordinates (cell centres and bounds, length
-bins, shape bins, Zingg classes, optional lon/lat); :data:`META` the CF
-metadata of every output variable (the netCDF writer and the in-memory
-dataset both build from it); :class:`Diagnostics` turns the state into one
+bins, shape bins, Zingg classes, optional lon/lat); :data:`ENGINE_OUTPUTS` the
+engine's own output variables (the pebbles' statistics; every other output is
+declared by a process, :mod:`beachsim.beach.engine.variables`); :class:`Diagnostics` turns the state into one
 record of plain numpy arrays through :func:`accumulate_statistics` (one pass over the
 pebbles, no xarray).
 
@@ -19,60 +19,37 @@ import numba
 import numpy as np
 
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, PebbleState, pebble_volume
-from beachsim.beach.lithology import accumulate_lithology
+from beachsim.beach.engine.variables import Output, Registry
 
 ZINGG_CLASSES = ("disc", "equant", "blade", "rod")
 EARTH_RADIUS = 6371008.8  # m, IUGG mean radius (spherical Earth for the transect geolocation)
 
-_T = ("time",)
-_TX = ("time", "x")
 
-#: output variable -> (dims, dtype, attributes, diagnostic that enables it or None for always)
-META = {
-    "count": (_TX, "i4", {"long_name": "number of pebbles in the cell", "units": "1"}, "count"),
-    "volume": (_TX, "f8", {"long_name": "pebble volume in the cell (inscribed ellipsoids)", "units": "mm3"},
-               "volume"),
-    "sand_volume": (_TX, "f8", {"long_name": "sand made in the cell since t = 0 (abraded volume plus pebbles "
-                                "ground to sand)", "units": "mm3"}, "sand_volume"),
-    "mean_length": (_TX, "f8", {"long_name": "mean pebble length 2 u3 in the cell", "units": "mm"},
-                    "mean_length"),
-    "mean_y1": (_TX, "f8", {"long_name": "mean box ratio y1 = u1/u3 in the cell", "units": "1"}, "mean_y1"),
-    "mean_y2": (_TX, "f8", {"long_name": "mean box ratio y2 = u2/u3 in the cell", "units": "1"}, "mean_y2"),
-    "size_distribution": (_TX + ("length_bin",), "i4",
-                          {"long_name": "number of pebbles by length bin (lengths outside the bins are counted "
-                           "in the first or last bin)", "units": "1"}, "size_distribution"),
-    "shape_distribution": (_TX + ("y1_bin", "y2_bin"), "i4",
-                           {"long_name": "number of pebbles by (y1, y2) bin", "units": "1"}, "shape_distribution"),
-    "zingg_fraction": (_TX + ("zingg_class",), "f8",
-                       {"long_name": "fraction of the cell's pebbles in each Zingg class (2/3 thresholds on "
-                        "I/L = y2 and S/I = y1/y2)", "units": "1"}, "zingg_fractions"),
-    "lithology_count": (_TX + ("lithology",), "i4", {"long_name": "number of pebbles of each lithology in the "
-                        "cell", "units": "1"}, "lithology"),
-    "lithology_volume": (_TX + ("lithology",), "f8", {"long_name": "pebble volume of each lithology in the cell "
-                         "(inscribed ellipsoids)", "units": "mm3"}, "lithology"),
-    "total_count": (_T, "i4", {"long_name": "number of pebbles in the domain", "units": "1"}, None),
-    "total_volume": (_T, "f8", {"long_name": "pebble volume in the domain", "units": "mm3"}, None),
-    "total_sand_volume": (_T, "f8", {"long_name": "sand volume made in the domain since t = 0", "units": "mm3"},
-                          None),
-    "sand_count": (_T, "i4", {"long_name": "pebbles ground to sand since t = 0", "units": "1"}, None),
-    "supplied_volume": (_T, "f8", {"long_name": "pebble volume supplied since t = 0", "units": "mm3"}, None),
-    "supplied_count": (_T, "i4", {"long_name": "pebbles supplied since t = 0", "units": "1"}, None),
-    "exported_volume": (_T, "f8", {"long_name": "pebble volume exported offshore since t = 0", "units": "mm3"},
-                        None),
-    "exported_count": (_T, "i4", {"long_name": "pebbles exported offshore since t = 0", "units": "1"}, None),
-    "volume_balance": (_T, "f8", {"long_name": "pebble + sand + exported - initial - supplied volume "
-                                  "(zero up to round-off)", "units": "mm3"}, None),
-}
+def _o(name, dims, dtype, long_name, units, diagnostic=None, nan=False):
+    return Output(name, dims, dtype, {"long_name": long_name, "units": units}, can_be_nan=nan, diagnostic=diagnostic)
 
-#: output variables written only when the scene runs a process: name -> (dims, dtype, attributes, process)
-PROCESS_META = {
-    "exported_sand_volume": (_T, "f8", {"long_name": "sand volume carried offshore through x = 0 since t = 0",
-                                        "units": "mm3"}, "sand"),
-}
-#: every output variable's (dims, dtype, attributes, enabling diagnostic or process)
-OUTPUT_META = {**META, **PROCESS_META}
 
-#: per-pebble snapshot variables (CF contiguous ragged array over ``obs``)
+#: the engine's outputs: statistics of the pebbles themselves (every other output is declared by a process)
+ENGINE_OUTPUTS = (
+    _o("count", ("x",), "i4", "number of pebbles in the cell", "1", "count"),
+    _o("volume", ("x",), "f8", "pebble volume in the cell (inscribed ellipsoids)", "mm3", "volume"),
+    _o("mean_length", ("x",), "f8", "mean pebble length 2 u3 in the cell", "mm", "mean_length", nan=True),
+    _o("mean_y1", ("x",), "f8", "mean box ratio y1 = u1/u3 in the cell", "1", "mean_y1", nan=True),
+    _o("mean_y2", ("x",), "f8", "mean box ratio y2 = u2/u3 in the cell", "1", "mean_y2", nan=True),
+    _o("size_distribution", ("x", "length_bin"), "i4", "number of pebbles by length bin (lengths outside the bins "
+       "are counted in the first or last bin)", "1", "size_distribution"),
+    _o("shape_distribution", ("x", "y1_bin", "y2_bin"), "i4", "number of pebbles by (y1, y2) bin", "1",
+       "shape_distribution"),
+    _o("zingg_fraction", ("x", "zingg_class"), "f8", "fraction of the cell's pebbles in each Zingg class (2/3 "
+       "thresholds on I/L = y2 and S/I = y1/y2)", "1", "zingg_fractions", nan=True),
+    _o("total_count", (), "i4", "number of pebbles in the domain", "1"),
+    _o("total_volume", (), "f8", "pebble volume in the domain", "mm3"),
+    _o("volume_balance", (), "f8", "pebble volume + volume that left the pebbles (sand, exported) - initial - "
+       "supplied volume (zero up to round-off)", "mm3"),
+)
+
+#: per-pebble snapshot variables of the pebbles' own variables (CF contiguous ragged array over ``obs``);
+#: declared per-pebble columns with ``output`` add ``pebble_<name>``
 SNAPSHOT_META = {
     "pebble_id": ("i8", {"long_name": "pebble id", "units": "1"}),
     "pebble_x": ("f8", {"long_name": "cross-shore position", "units": "m"}),
@@ -83,20 +60,28 @@ SNAPSHOT_META = {
                           "units": "mm-1"}),
     "pebble_t_entry": ("f8", {"long_name": "model time the pebble entered", "units": "1"}),
 }
+ENGINE_SNAPSHOTS = tuple(Output(k, ("obs",), dtype, attrs) for k, (dtype, attrs) in SNAPSHOT_META.items())
 
 #: in-memory attributes of ``time`` (files store it as CF time: :mod:`beachsim.beach.engine.cf`)
 TIME_ATTRS = {"long_name": "model time (the unit in which the Eikonal abrasion speed is 1 mm per unit "
               "when abrasion.rate = 1)", "units": "1", "axis": "T"}
 
-
-
-#: META entries enabled by a process of the scene rather than by ``output.diagnostics`` (diagnostic -> process)
-PROCESS_DIAGNOSTICS = {"lithology": "lithology"}
-#: diagnostics a scene may ask for in ``output.diagnostics`` (each enables the META entries naming it)
-DIAGNOSTICS = tuple(dict.fromkeys(m[3] for m in META.values() if m[3] is not None and m[3] not in
-                                  PROCESS_DIAGNOSTICS))
 #: per-pebble variables of the state the snapshots read (processes may skip others nobody reads)
 SNAPSHOT_READS = frozenset({"pid", "x", "u1", "u2", "u3", "tau", "t_entry"})
+
+
+def diagnostic_names(classes=()) -> tuple:
+    """The names ``output.diagnostics`` may list: the engine's, then those the process classes declare."""
+    names = [o.diagnostic for o in ENGINE_OUTPUTS if o.diagnostic]
+    for cls in classes:
+        names += [v.diagnostic for v in cls.variables if v.diagnostic]
+        names += [o.diagnostic for o in cls.outputs if o.diagnostic]
+    return tuple(dict.fromkeys(names))
+
+
+#: the diagnostics of the engine alone
+DIAGNOSTICS = diagnostic_names()
+
 
 @numba.njit(cache=True)
 def zingg_class(u1, u2, u3):
@@ -179,9 +164,13 @@ def transect_bearing(d: dict) -> float:
 
 
 class Grid:
-    """Output coordinates of a validated scene (``coords``: name -> (dims, values, attrs))."""
+    """Output coordinates of a validated scene (``coords``: name -> (dims, values, attrs)).
 
-    def __init__(self, cfg: dict):
+    ``extra_coords``: the coordinates the scene's processes give their outputs'
+    further dimensions (``Process.coords``).
+    """
+
+    def __init__(self, cfg: dict, extra_coords: dict | None = None):
         d, o = cfg["domain"], cfg["output"]
         self.n_cells = d["n_cells"]
         self.length = d["length"]
@@ -211,14 +200,7 @@ class Grid:
             "zingg_class": (("zingg_class",), np.array(ZINGG_CLASSES, dtype=object),
                             {"long_name": "Zingg shape class"}),
         }
-        self.lithologies = "lithology" in cfg["processes"]
-        if self.lithologies:
-            li = cfg["lithology"]
-            c["lithology"] = (("lithology",), np.array(li["names"], dtype=object), {"long_name": "lithology"})
-            c["lithology_erodibility"] = (("lithology",), np.array(li["erodibility"], dtype=float),
-                                          {"long_name": "relative erodibility of the lithology", "units": "1"})
-            c["lithology_density"] = (("lithology",), np.array(li["density"], dtype=float),
-                                      {"long_name": "density of the lithology", "units": "kg m-3"})
+        c.update(extra_coords or {})  # the coordinates of the processes' extra output dimensions
         seconds = cfg["time"].get("unit_seconds")
         extra = {} if seconds is None else {"unit_seconds": float(seconds)}
         #: in-memory attributes of ``time`` and ``snapshot_time``
@@ -250,14 +232,36 @@ class Grid:
 
 
 class Diagnostics:
-    """Turns the state into output records (dicts of numpy arrays) for the diagnostics a scene asks for."""
+    """Turns the state into output records (dicts of numpy arrays) for the outputs a scene writes.
 
-    def __init__(self, cfg: dict, grid: Grid):
+    Parameters
+    ----------
+    cfg : dict
+        The validated scene.
+    grid : Grid
+    registry : beachsim.beach.engine.variables.Registry
+        The scene's declarations (its outputs, variables and snapshot columns).
+    processes : iterable of Process, optional
+        The scene's process instances, whose :meth:`record` fills their declared outputs.
+
+    Attributes
+    ----------
+    outputs : dict of name -> Output
+        What each record holds (the ``output.diagnostics`` selection applied).
+    snapshots : dict of name -> Output
+        The snapshot variables.
+    """
+
+    def __init__(self, cfg: dict, grid: Grid, registry: Registry, processes=()):
         self.grid = grid
-        self.wanted = set(cfg["output"]["diagnostics"]) | {d for d, proc in PROCESS_DIAGNOSTICS.items()
-                                                           if proc in cfg["processes"]}
-        self.names = [k for k, m in META.items() if m[3] is None or m[3] in self.wanted]
-        self.names += [k for k, m in PROCESS_META.items() if m[3] in cfg["processes"]]
+        self.registry = registry
+        self.processes = list(processes)
+        self.wanted = set(cfg["output"]["diagnostics"])
+        self.outputs = {k: o for k, o in registry.outputs.items() if o.diagnostic is None or o.diagnostic in
+                        self.wanted}
+        self.names = list(self.outputs)
+        self.snapshots = {o.name: o for o in ENGINE_SNAPSHOTS}
+        self.snapshots.update(registry.snapshots)
         g = grid
         self.ln_lmin = math.log(g.length_edges[0])
         self.inv_dln = (len(g.length_edges) - 1) / math.log(g.length_edges[-1] / g.length_edges[0])
@@ -273,56 +277,87 @@ class Diagnostics:
         size_hist = np.zeros((nc, nl if want_size else 1), dtype=np.int64)
         shape_hist = np.zeros((nc, ns if want_shape else 1, ns if want_shape else 1), dtype=np.int64)
         zingg = np.zeros((nc, len(ZINGG_CLASSES)), dtype=np.int64)
-        accumulate_statistics(state.F, state.status, state.cell, state.n, self.ln_lmin, self.inv_dln, want_size, want_shape,
-                    count, vol, s_len, s_y1, s_y2, size_hist, shape_hist, zingg)
+        accumulate_statistics(state.F, state.status, state.cell, state.n, self.ln_lmin, self.inv_dln, want_size,
+                              want_shape, count, vol, s_len, s_y1, s_y2, size_hist, shape_hist, zingg)
         with np.errstate(invalid="ignore", divide="ignore"):
             per = np.where(count > 0, 1.0 / count, np.nan)
-        tot = state.totals
         total_volume = float(vol.sum())
         if not (math.isfinite(total_volume) and math.isfinite(float(s_len.sum()))):
             raise FloatingPointError("the pebble state holds a non-finite half-axis; the run is stopped rather "
                                      "than writing NaN statistics (check time.dt and abrasion.max_rel_change)")
-        sand = float(state.sand_volume.sum())
         rec = {
-            "count": count.astype(np.int32), "volume": vol, "sand_volume": state.sand_volume.copy(),
+            "count": count.astype(np.int32), "volume": vol,
             "mean_length": s_len * per, "mean_y1": s_y1 * per, "mean_y2": s_y2 * per,
             "size_distribution": size_hist.astype(np.int32), "shape_distribution": shape_hist.astype(np.int32),
             "zingg_fraction": zingg * per[:, None],
-            "total_count": int(count.sum()), "total_volume": total_volume, "total_sand_volume": sand,
-            "sand_count": int(tot["sand_count"]), "supplied_volume": tot["supplied_volume"],
-            "supplied_count": int(tot["supplied_count"]), "exported_volume": tot["exported_volume"],
-            "exported_count": int(tot["exported_count"]),
-            # sand carried offshore (0.0 without process sand: adding it changes no bit)
-            "volume_balance": (total_volume + sand + tot["exported_volume"] + tot["exported_sand_volume"])
-            - (tot["initial_volume"] + tot["supplied_volume"]),
-            "exported_sand_volume": tot["exported_sand_volume"],
+            "total_count": int(count.sum()), "total_volume": total_volume,
         }
-        if g.lithologies:
-            n_lith = len(g.coords["lithology"][1])
-            lc, lv = np.zeros((nc, n_lith), dtype=np.int64), np.zeros((nc, n_lith))
-            accumulate_lithology(state.F, state.slot, state.lith, state.status, state.cell, state.n, lc, lv)
-            rec["lithology_count"], rec["lithology_volume"] = lc.astype(np.int32), lv
+        reg = self.registry
+        for k, v in reg.cells.items():
+            arr = state.cells[k]
+            if v.output:
+                rec[k] = arr.copy()
+            if v.total is not None:
+                rec[v.total[0]] = float(arr.sum())
+        for k, v in reg.totals.items():
+            if v.output:
+                x = state.totals[k]
+                rec[k] = int(x) if np.dtype(v.output_dtype or v.dtype).kind in "iu" else x
+        # the volume budget, each declared term once, in declaration order (terms of absent processes are
+        # not there at all: adding 0.0 would change no bit either)
+        left = total_volume
+        for v in reg.balance_terms(+1):
+            left += float(state.cells[v.name].sum()) if v.dims == "cell" else state.totals[v.name]
+        came = 0.0
+        for v in reg.balance_terms(-1):
+            came += float(state.cells[v.name].sum()) if v.dims == "cell" else state.totals[v.name]
+        rec["volume_balance"] = left - came
+        for p in self.processes:
+            rec.update(p.record(state))
+        missing = [k for k in self.names if k not in rec]
+        if missing:
+            raise KeyError(f"no process recorded the declared output(s) {missing} (owners: "
+                           f"{[reg.owners.get(k) for k in missing]})")
         return {k: rec[k] for k in self.names}
 
-    @staticmethod
-    def snapshot(state: PebbleState) -> dict:
+    def snapshot(self, state: PebbleState) -> dict:
         """Per-pebble arrays of the active pebbles (snapshot variables)."""
         a = state.active()
-        return {"pebble_id": a["pid"], "pebble_x": a["x"], "pebble_u1": a["u1"], "pebble_u2": a["u2"],
-                "pebble_u3": a["u3"], "pebble_tau": a["tau"], "pebble_t_entry": a["t_entry"]}
+        out = {"pebble_id": a["pid"], "pebble_x": a["x"], "pebble_u1": a["u1"], "pebble_u2": a["u2"],
+               "pebble_u3": a["u3"], "pebble_tau": a["tau"], "pebble_t_entry": a["t_entry"]}
+        for k, o in self.registry.snapshots.items():
+            out[k] = a[k[len("pebble_"):]]
+        return out
 
 
-def output_table_markdown() -> str:
-    """Markdown table of the output variables (from :data:`META` and :data:`SNAPSHOT_META`)."""
+def output_table_markdown(classes=()) -> str:
+    """Markdown table of the output variables: the engine's and those the process classes declare."""
     rows = ["| variable | dims | units | description |", "|---|---|---|---|"]
-    for k, (dims, _, attrs, diag) in META.items():
-        when = "always" if diag is None else (f"process `{PROCESS_DIAGNOSTICS[diag]}`" if diag in PROCESS_DIAGNOSTICS
-                                              else f"diagnostic `{diag}`")
-        rows.append(f"| `{k}` | {', '.join(dims)} | {attrs['units']} | {attrs['long_name']} ({when}) |")
-    for k, (dims, _, attrs, proc) in PROCESS_META.items():
-        rows.append(f"| `{k}` | {', '.join(dims)} | {attrs['units']} | {attrs['long_name']} (process `{proc}`) |")
+
+    def row(o, when):
+        rows.append(f"| `{o.name}` | {', '.join(o.file_dims)} | {o.attrs['units']} | {o.attrs['long_name']} "
+                    f"({when}) |")
+
+    for o in ENGINE_OUTPUTS:
+        row(o, "always" if o.diagnostic is None else f"diagnostic `{o.diagnostic}`")
+    for cls in classes:
+        for v in cls.variables:
+            if v.output and v.dims != "pebble":
+                o = v.as_output()
+                when = f"diagnostic `{v.diagnostic}`" if v.diagnostic else \
+                    ("always" if v.always else f"process `{cls.name}`")
+                row(o, f"{when}; declared by `{cls.name}`")
+            if v.total is not None:
+                rows.append(f"| `{v.total[0]}` | time | {v.units} | {v.total[1]} (with `{v.name}`) |")
+        for o in cls.outputs:
+            row(o, f"process `{cls.name}`" + (f", diagnostic `{o.diagnostic}`" if o.diagnostic else ""))
     rows.append("| `snapshot_time`, `snapshot_count` | snapshot | 1 | time and number of pebbles of each snapshot "
                 "(`snapshot_count` is the CF `sample_dimension` count of `obs`) |")
-    for k, (_, attrs) in SNAPSHOT_META.items():
-        rows.append(f"| `{k}` | obs | {attrs['units']} | {attrs['long_name']} (snapshots) |")
+    for o in ENGINE_SNAPSHOTS:
+        rows.append(f"| `{o.name}` | obs | {o.attrs['units']} | {o.attrs['long_name']} (snapshots) |")
+    for cls in classes:
+        for v in cls.variables:
+            if v.output and v.dims == "pebble":
+                rows.append(f"| `pebble_{v.name}` | obs | {v.units} | {v.description} (snapshots; process "
+                            f"`{cls.name}`) |")
     return "\n".join(rows) + "\n"

@@ -64,9 +64,13 @@ class Driver:
     writer : MemoryWriter or NetCDFWriter
     hooks : iterable, optional
         Objects with any of the methods of :data:`HOOK_POINTS` (module docstring).
+    clock : object with ``dt(clock, t, dt)``, optional
+        The scene's time forcing (``Process.forced_clock``): each process that
+        declares a ``clock`` steps by ``clock.dt(p.clock, t, dt)`` and not at
+        all when that is 0 (a calm sea state moves and abrades nothing).
     """
 
-    def __init__(self, cfg, processes, state: PebbleState, diagnostics, writer, hooks=()):
+    def __init__(self, cfg, processes, state: PebbleState, diagnostics, writer, hooks=(), clock=None):
         self.cfg = cfg
         self.processes = processes
         self.state = state
@@ -74,6 +78,7 @@ class Driver:
         self.writer = writer
         self.transport_ops = step_order([p for p in processes.values() if p.operator == "transport"])
         self.abrasion_ops = step_order([p for p in processes.values() if p.operator == "abrasion"])
+        self.clock = clock
         hooks = list(hooks)
         for h in hooks:
             if not any(callable(getattr(h, m, None)) for m in HOOK_POINTS):
@@ -99,13 +104,21 @@ class Driver:
         """Ask the loop to stop after the current step (safe from a signal handler)."""
         self._stop_flag = True
 
+    def _step(self, ops, t, dt):
+        for p in ops:
+            if self.clock is not None and p.clock is not None:
+                forced = self.clock.dt(p.clock, t, dt)  # the one place a forced step is computed
+                if forced == 0.0:
+                    continue  # calm: the process neither changes the state nor draws random numbers
+                p.step(self.state, t, forced)
+            else:
+                p.step(self.state, t, dt)
+
     def _transport(self, t, dt):
-        for p in self.transport_ops:
-            p.step(self.state, t, dt)
+        self._step(self.transport_ops, t, dt)
 
     def _abrasion(self, t, dt):
-        for p in self.abrasion_ops:
-            p.step(self.state, t, dt)
+        self._step(self.abrasion_ops, t, dt)
 
     def _output(self, k):
         t = k * self.dt

@@ -13,25 +13,40 @@ process class declares, as class attributes,
   section validates and is documented exactly like a shipped one;
 * ``operator``: ``"transport"`` (processes that move, add or remove pebbles,
   run in the transport operator ``T``), ``"abrasion"`` (the operator ``A``),
-  or ``"modifier"`` (changes other processes and has no step, e.g. friction);
-* ``reads`` and ``writes``: names of :data:`beachsim.beach.engine.state.VARIABLES`
-  (plus any :class:`~beachsim.beach.engine.state.Variable` it declares in
-  ``provides``). The missing-input check and the documentation come from
-  them, and :func:`check_writes` verifies a step changes nothing else;
+  or ``"modifier"`` (sets inputs of other processes and has no step, e.g. friction);
+* ``variables``, ``outputs``, ``streams``: the per-pebble columns, per-cell
+  variables and domain totals it owns, the outputs it records itself, and the
+  random streams it draws from (:mod:`beachsim.beach.engine.variables`). The
+  state, the output files, checkpoints, the memory estimate and the docs
+  are built from these;
+* ``reads`` and ``writes``: names of the pebbles' own variables
+  (:data:`beachsim.beach.engine.state.VARIABLES`) or of declared ones. The
+  missing-input check and the documentation come from them, and
+  :func:`check_writes` verifies a step changes nothing else;
 * ``requires``: processes that must be in the scene with it;
-* ``modifies``: processes it changes (``modify(target)`` is called on each
-  present one before the run: friction adds its law to abrasion's flow,
-  export makes transport's offshore boundary absorbing);
+* ``inputs``: ``{name: Input}``, values this process takes from others (with a
+  default when no process sets them), read as ``self.inputs[name]``;
+* ``sets``: ``{target: (input, ...)}``, the inputs of other processes this one
+  sets (a declared link: friction sets abrasion's ``friction``, export
+  transport's ``offshore_boundary``). :meth:`Process.values_for` gives the
+  values; the model checks them against the target's ``inputs`` when it is
+  built;
+* ``clock``: ``"transport"``, ``"abrasion"`` or None: the forced clock the
+  process follows when the scene has a time forcing (a process whose
+  :meth:`Process.forced_clock` returns one, e.g. ``forcing``). The driver then
+  hands ``step`` the effective step and skips it when that is 0 (calm);
 * ``after``: processes of the same operator that must step before it when
   present; the step order within an operator follows from these
   (:func:`step_order`), ties kept in the scene's order.
 
-A process may also define ``check_config(cfg, source)`` (a classmethod) for
-constraints between its keys and others, raising
-:class:`beachsim.config.keys.ConfigError`, and ``time_clock()`` returning
-``{"unit_seconds": s, "time_origin": date}`` when it gives model time a
-physical clock (the forcing process: one unit is a second from its record's
-origin); files then store ``seconds since`` that origin.
+A process may also define ``check_config(cfg, source)`` (a classmethod, run
+only for the scene's processes) for constraints between its keys and others,
+raising :class:`beachsim.config.keys.ConfigError`, and ``time_clock()``
+returning ``{"unit_seconds": s, "time_origin": date}`` when it gives model
+time a physical clock (the forcing process); files then store ``seconds
+since`` that origin. ``checkpoint_state()`` / ``restore_state(d)`` save and
+restore what a run changes in the process (by default its public numbers
+and arrays).
 
 A model is changed by adding or replacing a process class:
 ``Beach(cfg, processes={"wind": Wind})``; see ``docs/beach_model.md``.
@@ -44,7 +59,8 @@ from typing import ClassVar
 import numpy as np
 
 from beachsim.beach.engine.dispatch import streams as pack_streams
-from beachsim.beach.engine.state import ACTIVE, COLD_ROWS, HOT_ROWS, VARIABLES, PebbleState, Variable
+from beachsim.beach.engine.state import ACTIVE, COLD_ROWS, HOT_ROWS, VARIABLES, PebbleState
+from beachsim.beach.engine.variables import Input, Output, Stream, Variable
 from beachsim.config.keys import ConfigError, Key
 
 #: number of independent random streams of the parallel kernels; fixed, so the
@@ -53,6 +69,29 @@ from beachsim.config.keys import ConfigError, Key
 N_STREAMS = 8
 
 OPERATORS = ("transport", "abrasion", "modifier")
+CLOCKS = ("transport", "abrasion")
+#: the engine's own stream: the initial pebbles (key 0 among the children of SeedSequence(seed))
+ENGINE_STREAMS = (Stream("initial", key=0),)
+
+
+def _user_seed(seed: int, role: str) -> np.random.SeedSequence:
+    return np.random.SeedSequence(seed, spawn_key=(99,) + tuple(role.encode()))
+
+
+def make_rngs(seed: int, streams=ENGINE_STREAMS) -> dict:
+    """Independent generators for the declared ``streams`` (:class:`~beachsim.beach.engine.variables.Stream`).
+
+    A stream with a ``key`` is child ``key`` of ``SeedSequence(seed)`` (a
+    parallel one a tuple of that child's :data:`N_STREAMS` children), one
+    without from the role's name; each stream is the same whatever other
+    streams a scene declares.
+    """
+    out = {}
+    for s in streams:
+        ss = np.random.SeedSequence(seed, spawn_key=(s.key,)) if s.key is not None else _user_seed(seed, s.role)
+        out[s.role] = tuple(np.random.default_rng(c) for c in ss.spawn(N_STREAMS)) if s.parallel else \
+            np.random.default_rng(ss)
+    return out
 
 
 @dataclass
@@ -67,11 +106,11 @@ class Context:
     dx : float
         Cell width, m.
     rngs : dict
-        ``numpy.random.Generator`` per role: ``"initial"``, ``"supply"``, and
-        for the parallel kernels ``"pairing"`` and ``"transport"``, tuples of
-        :data:`N_STREAMS` generators (stream ``s`` serves the ``s``-th block of
-        cells or pebbles, whatever the number of threads). A user process
-        asks for its own with :meth:`rng`.
+        ``numpy.random.Generator`` per declared stream role (``"initial"`` and
+        those of the scene's processes' ``streams``); a parallel stream is a
+        tuple of :data:`N_STREAMS` generators (stream ``s`` serves the ``s``-th
+        block of cells or pebbles, whatever the number of threads). A process
+        may also ask for a stream of its own by name with :meth:`rng`.
     names : tuple of str
         The processes of the scene.
     output_reads : frozenset of str
@@ -88,7 +127,7 @@ class Context:
     names: tuple
     output_reads: frozenset = frozenset()
     seed: int = 0
-    _extra: dict = field(default_factory=dict)
+    _user: dict = field(default_factory=dict)
     _packed: dict = field(default_factory=dict, repr=False)
 
     def streams(self, role: str):
@@ -108,19 +147,21 @@ class Context:
         Spawned from ``SeedSequence(seed, spawn_key=...)`` keyed by the role's
         name, so adding a process does not change the streams of the others.
         """
-        if role not in self._extra:
-            key = tuple(role.encode())
-            self._extra[role] = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(99,) + key))
-        return self._extra[role]
+        if role not in self._user:
+            self._user[role] = np.random.default_rng(_user_seed(self.seed, role))
+        return self._user[role]
+
+    def user_streams(self) -> dict:
+        """The generators handed out by :meth:`rng` so far (role -> Generator; a checkpoint saves them)."""
+        return dict(self._user)
 
 
-def make_rngs(seed: int) -> dict:
-    """Independent generators spawned from ``SeedSequence(seed)`` (one per role, fixed order)."""
-    ss = np.random.SeedSequence(seed)
-    init, supply, pairing, transport = ss.spawn(4)
-    return {"initial": np.random.default_rng(init), "supply": np.random.default_rng(supply),
-            "pairing": tuple(np.random.default_rng(s) for s in pairing.spawn(N_STREAMS)),
-            "transport": tuple(np.random.default_rng(s) for s in transport.spawn(N_STREAMS))}
+def _number(v):
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    return float(v)
 
 
 class Process:
@@ -133,9 +174,14 @@ class Process:
     operator: ClassVar[str] = "transport"
     reads: ClassVar[tuple[str, ...]] = ()
     writes: ClassVar[tuple[str, ...]] = ()
-    provides: ClassVar[tuple[Variable, ...]] = ()
+    variables: ClassVar[tuple[Variable, ...]] = ()
+    outputs: ClassVar[tuple[Output, ...]] = ()
+    streams: ClassVar[tuple[Stream, ...]] = ()
+    inputs: ClassVar[dict[str, Input]] = {}
+    sets: ClassVar[dict[str, tuple[str, ...]]] = {}
+    clock: ClassVar[str | None] = None
+    adds_pebbles_by: ClassVar[tuple[str, ...]] = ()
     requires: ClassVar[tuple[str, ...]] = ()
-    modifies: ClassVar[tuple[str, ...]] = ()
     after: ClassVar[tuple[str, ...]] = ()
     doc: ClassVar[str] = ""
 
@@ -148,15 +194,59 @@ class Process:
         self.cfg = cfg
         self.ctx = ctx
         self.params = cfg.get(self.section, {}) if self.section else {}
+        #: the declared inputs' values: defaults until a process that ``sets`` them links them
+        self.inputs = {k: v.default for k, v in type(self).inputs.items()}
 
+    # ------------------------------------------------------------------ declarations read by the engine
     @classmethod
     def check_config(cls, cfg: dict, source: str) -> None:
-        """Constraints between this process's keys and others (raise ConfigError); none by default."""
+        """Constraints between this process's keys and others (raise ConfigError); none by default.
 
-    def modify(self, target: "Process") -> None:
-        """Change ``target`` (one of :attr:`modifies`) before the run."""
-        raise NotImplementedError(f"process {self.name!r} declares modifies={self.modifies!r} but has no modify()")
+        Called only when the scene runs the process.
+        """
 
+    @classmethod
+    def coords(cls, cfg: dict) -> dict:
+        """Output coordinates of the extra dimensions of :attr:`outputs` (name -> (dims, values, attrs))."""
+        return {}
+
+    @classmethod
+    def added_pebbles(cls, cfg: dict, duration: float) -> float:
+        """Pebbles the process is expected to add over ``duration`` time units (sizes the arrays); 0 by default.
+
+        The dotted keys that drive it are :attr:`adds_pebbles_by` (named by the memory check).
+        """
+        return 0.0
+
+    @classmethod
+    def bytes_per_pebble(cls, cfg: dict) -> int:
+        """Scratch bytes the process keeps per pebble slot (the memory estimate); 0 by default."""
+        return 0
+
+    @classmethod
+    def time_step_limit(cls, level, get) -> float | None:
+        """Largest ``time.dt`` an accuracy level allows for this process, or None.
+
+        ``level`` is the :class:`beachsim.config.accuracy.Level`; ``get(key)``
+        returns the raw scene's value of a key of the process's section (or
+        its default).
+        """
+        return None
+
+    # ------------------------------------------------------------------ links
+    def values_for(self, target: str) -> dict:
+        """The inputs of process ``target`` this process sets (the names declared in :attr:`sets`)."""
+        raise NotImplementedError(f"process {self.name!r} declares sets={self.sets!r} but has no values_for()")
+
+    def forced_clock(self):
+        """The scene's time forcing, if this process provides one: an object with ``dt(clock, t, dt)``."""
+        return None
+
+    def time_clock(self) -> dict | None:
+        """``{"unit_seconds": s, "time_origin": date}`` when the process gives model time a physical clock."""
+        return None
+
+    # ------------------------------------------------------------------ the run
     def prepare(self, state: PebbleState) -> None:
         """Called once when the initial pebbles are in ``state``, before the t = 0 output; nothing by default.
 
@@ -166,11 +256,48 @@ class Process:
         """
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
-        """Advance ``state`` from time ``t`` by ``dt`` (model time units)."""
+        """Advance ``state`` from time ``t`` by ``dt`` (model time units; the forced step with a forcing)."""
+
+    def record(self, state: PebbleState) -> dict:
+        """Values of :attr:`outputs` at an output time (name -> array over the output's dims)."""
+        return {}
 
     def attrs(self) -> dict:
         """Derived parameters worth recording in the output's global attributes."""
         return {}
+
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint_state(self) -> dict:
+        """What a checkpoint saves of this process: ``{"arrays": {...}, "numbers": {...}}``.
+
+        By default the public numpy arrays and numbers among its attributes
+        (counters such as abrasion's pair count); scratch is named with a
+        leading ``_``. Override with :meth:`restore_state` for other state.
+        """
+        arrays, numbers = {}, {}
+        for k, v in vars(self).items():
+            if k.startswith("_"):
+                continue
+            if isinstance(v, np.ndarray):
+                arrays[k] = v
+            elif isinstance(v, (bool, int, float, np.integer, np.floating, np.bool_)):
+                numbers[k] = _number(v)
+        return {"arrays": arrays, "numbers": numbers}
+
+    def restore_state(self, saved: dict) -> None:
+        """Put back what :meth:`checkpoint_state` saved (numbers may be a subset: the rest is as built)."""
+        for k, v in saved.get("numbers", {}).items():
+            setattr(self, k, v)
+        for k, v in saved.get("arrays", {}).items():
+            setattr(self, k, np.ascontiguousarray(v))
+
+
+def _declared(classes) -> dict:
+    """Every variable name the pebbles own or any of ``classes`` declares, to its Variable."""
+    known = dict(VARIABLES)
+    for cls in classes:
+        known.update({v.name: v for v in cls.variables})
+    return known
 
 
 def check_declarations(classes: dict[str, type[Process]]) -> None:
@@ -181,24 +308,60 @@ def check_declarations(classes: dict[str, type[Process]]) -> None:
     ValueError
         Naming the process and the bad declaration.
     """
-    known = dict(VARIABLES)
-    for cls in classes.values():
-        known.update({v.name: v for v in cls.provides})
     for name, cls in classes.items():
         if not (isinstance(cls, type) and issubclass(cls, Process)):
             raise ValueError(f"processes[{name!r}] must be a subclass of beachsim.beach.Process; got {cls!r}")
+    known = _declared(classes.values())
+    for name, cls in classes.items():
         if cls.name != name:
             raise ValueError(f"processes[{name!r}]: the class's name is {cls.name!r}; register it under its name")
         if cls.operator not in OPERATORS:
             raise ValueError(f"process {name!r}: operator must be one of {OPERATORS}; got {cls.operator!r}")
+        if cls.clock is not None and cls.clock not in CLOCKS:
+            raise ValueError(f"process {name!r}: clock must be one of {CLOCKS} or None; got {cls.clock!r}")
         for k, decl in cls.parameters.items():
             if not isinstance(decl, Key):
                 raise ValueError(f"process {name!r}: parameters[{k!r}] must be a beachsim.config.keys.Key; "
                                  f"got {decl!r}")
+        for kind, items, typ in (("variables", cls.variables, Variable), ("outputs", cls.outputs, Output),
+                                 ("streams", cls.streams, Stream)):
+            for item in items:
+                if not isinstance(item, typ):
+                    raise ValueError(f"process {name!r}: {kind} must hold beachsim.beach.{typ.__name__} entries; "
+                                     f"got {item!r}")
+        for k, decl in cls.inputs.items():
+            if not isinstance(decl, Input):
+                raise ValueError(f"process {name!r}: inputs[{k!r}] must be a beachsim.beach.Input; got {decl!r}")
         for var in cls.reads + cls.writes:
             if var not in known:
-                raise ValueError(f"process {name!r} uses variable {var!r}, which neither the pebble state nor any "
-                                 f"known process provides (known: {sorted(known)})")
+                raise ValueError(f"process {name!r} uses variable {var!r}, which neither the pebbles nor any "
+                                 f"known process declares (known: {sorted(known)})")
+        for target, names in cls.sets.items():
+            if target not in classes:
+                continue  # a link to a process this model does not know is never made
+            missing = [n for n in names if n not in classes[target].inputs]
+            if missing:
+                raise ValueError(f"process {name!r} sets {missing} of process {target!r}, which declares the inputs "
+                                 f"{sorted(classes[target].inputs)}")
+
+
+def link(processes: dict[str, Process]) -> None:
+    """Make the declared links of the scene's processes: each sets the inputs it names in ``sets``.
+
+    Raises
+    ------
+    ValueError
+        A process gives other values than the inputs it declares.
+    """
+    for p in processes.values():
+        for target, names in p.sets.items():
+            if target not in processes:
+                continue
+            values = p.values_for(target)
+            if set(values) != set(names):
+                raise ValueError(f"process {p.name!r}: values_for({target!r}) gave {sorted(values)}; it declares "
+                                 f"sets[{target!r}] = {names!r}")
+            processes[target].inputs.update(values)
 
 
 def check_relations(names, classes: dict[str, type[Process]], source: str) -> None:
@@ -243,14 +406,15 @@ def _per_pebble(state: PebbleState) -> dict:
     pids = state.pid[slots]
     cols = {name: state.F[i, :n] for i, name in enumerate(HOT_ROWS)}
     cols.update({name: state.C[i, slots] for i, name in enumerate(COLD_ROWS)})
-    cols["lithology"] = state.lith[slots]
+    cols.update({name: arr[slots] for name, arr in state.columns.items()})
     cols["status"] = state.status[:n]
     cols["cell"] = state.cell[:n]
     return {int(p): {k: v[j].item() for k, v in cols.items()} for j, p in enumerate(pids)}
 
 
 def _snapshot(state: PebbleState) -> dict:
-    return {"pebbles": _per_pebble(state), "sand_volume": state.sand_volume.copy(), "totals": dict(state.totals)}
+    return {"pebbles": _per_pebble(state), "cells": {k: v.copy() for k, v in state.cells.items()},
+            "totals": dict(state.totals)}
 
 
 def check_writes(process: Process, state: PebbleState, t: float, dt: float) -> set[str]:
@@ -281,10 +445,10 @@ def check_writes(process: Process, state: PebbleState, t: float, dt: float) -> s
         changed.update(k for k in old if old[k] != new[k] and not (old[k] != old[k] and new[k] != new[k]))
     if set(a) - set(b):
         changed.update(["pid", "x", "u1", "u2", "u3", "t_entry", "status", "cell"])
-        if any(a[p]["lithology"] for p in set(a) - set(b)):  # a new pebble with a lithology other than 0
-            changed.add("lithology")
-    if not np.array_equal(before["sand_volume"], after["sand_volume"]):
-        changed.add("sand_volume")
+        initial = {k: v.initial for k, v in state._declared.columns.items()}
+        # a new pebble writes a declared column only when it holds another value than the initial one
+        changed.update(k for p in set(a) - set(b) for k, v0 in initial.items() if a[p][k] != v0)
+    changed.update(k for k, v in before["cells"].items() if not np.array_equal(v, after["cells"][k]))
     changed.update(k for k, v in before["totals"].items() if after["totals"][k] != v)
     undeclared = changed - set(process.writes)
     if undeclared:
@@ -294,23 +458,17 @@ def check_writes(process: Process, state: PebbleState, t: float, dt: float) -> s
 
 
 # ---------------------------------------------------------------------------- documentation
-def _known(classes) -> dict:
-    known = dict(VARIABLES)
-    for cls in classes:
-        known.update({v.name: v for v in cls.provides})
-    return known
-
-
 def process_table_markdown(classes) -> str:
     """Markdown table of processes: operator, section, relations, the variables they read and write (with units)."""
-    known = _known(classes)
+    known = _declared(classes)
 
     def fmt(names):
         return ", ".join(f"`{n}` ({known[n].units})" for n in names) or "-"
 
     def rel(cls):
         parts = [f"{w} {', '.join(f'`{n}`' for n in v)}" for w, v in
-                 (("requires", cls.requires), ("modifies", cls.modifies), ("after", cls.after)) if v]
+                 (("requires", cls.requires), ("sets", [f"{t}.{n}" for t, ns in cls.sets.items() for n in ns]),
+                  ("after", cls.after)) if v]
         return "; ".join(parts) or "-"
 
     rows = ["| process | operator | section | relations | reads | writes | what it does |",
@@ -324,6 +482,10 @@ def process_table_markdown(classes) -> str:
 
 def variables_table_markdown(classes=()) -> str:
     """Markdown table of the state variables (and those the given process classes provide)."""
-    rows = ["| variable | one per | units | description |", "|---|---|---|---|"]
-    rows += [f"| `{v.name}` | {v.dims} | {v.units} | {v.description} |" for v in _known(classes).values()]
+    owner = {v.name: "pebbles" for v in VARIABLES.values()}
+    for cls in classes:
+        owner.update({v.name: f"`{cls.name}`" for v in cls.variables})
+    rows = ["| variable | one per | units | dtype | owner | description |", "|---|---|---|---|---|---|"]
+    rows += [f"| `{v.name}` | {v.dims} | {v.units} | {v.dtype} | {owner[v.name]} | {v.description} |"
+             for v in _declared(classes).values()]
     return "\n".join(rows) + "\n"

@@ -9,9 +9,14 @@ One array per variable (never one Python object per pebble), in two groups:
   was a random read-modify-write per pebble, the most expensive access of the
   step at large N);
 * **cold** variables, which stay where they are and are reached through the
-  pebble's ``slot``: ``pid``, and the row ``t_entry`` of ``C``. The cold
-  integer array ``lith`` (one byte per slot) holds each pebble's lithology
-  index (0 when the scene declares none; see :mod:`beachsim.beach.lithology`).
+  pebble's ``slot``: ``pid``, and the row ``t_entry`` of ``C``;
+* **declared** variables of the scene's processes
+  (:mod:`beachsim.beach.engine.variables`): per-pebble columns
+  ``columns[name]`` (cold, one entry per slot, e.g. a lithology index),
+  per-cell arrays ``cells[name]`` (e.g. the sand made in each cell) and domain
+  totals ``totals[name]``, each created at its declared initial value. They
+  are also reachable as attributes (``state.sand_volume``) when no core
+  variable has the name.
 
 The first ``n`` columns of the hot arrays are the pebbles in the model, of
 which those with ``status != ACTIVE`` left during the current step (their
@@ -21,17 +26,17 @@ abrasion step or compaction.
 Status codes
 ------------
 ``ACTIVE = 0`` in the model; ``SAND = 1`` ground to sand (smallest half-axis
-below the sand threshold; volume booked to its cell's sand);
-``EXPORTED = 2`` left through the offshore boundary (volume booked to the
-exported total).
+below the sand threshold; its volume booked by the process that ground it);
+``EXPORTED = 2`` left through a boundary (its volume booked by the process
+that exported it).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numba
 import numpy as np
+
+from beachsim.beach.engine.variables import Registry, Variable
 
 ACTIVE, SAND, EXPORTED = 0, 1, 2
 STATUS_NAMES = {ACTIVE: "active", SAND: "ground_to_sand", EXPORTED: "exported"}
@@ -43,41 +48,24 @@ COLD_ROWS = ("t_entry",)
 (T_ENTRY,) = range(len(COLD_ROWS))
 
 
-@dataclass(frozen=True)
-class Variable:
-    """A model variable a process reads or writes.
-
-    ``dims`` is ``"pebble"`` (one value per pebble), ``"cell"`` or ``"domain"``.
-    """
-
-    name: str
-    dims: str
-    units: str
-    description: str
-
-
-#: every variable of the model state, by name (processes refer to these names)
+#: the pebbles' own variables (the engine's: a pebble's place, size, shape, identity and status);
+#: every other variable is declared by the process that owns it
 VARIABLES = {v.name: v for v in (
     Variable("x", "pebble", "m", "cross-shore position, 0 seaward edge, L berm crest"),
     Variable("u1", "pebble", "mm", "smallest half-axis of the pebble box"),
     Variable("u2", "pebble", "mm", "middle half-axis"),
     Variable("u3", "pebble", "mm", "largest half-axis (length = 2 u3)"),
-    Variable("t_entry", "pebble", "time unit", "time the pebble entered the model"),
-    Variable("tau", "pebble", "time unit / mm", "shape time: integral of dt / u3 over the pebble's "
+    Variable("t_entry", "pebble", "1", "model time the pebble entered"),
+    Variable("tau", "pebble", "mm-1", "shape time: integral of dt / u3 over the pebble's "
              "abrasion (box-equation time), the clock of the size-free (y1, y2) flow"),
-    Variable("pid", "pebble", "1", "pebble id, unique within a run"),
-    Variable("lithology", "pebble", "1", "index of the pebble's lithology in lithology.names (0 without the "
-             "lithology process)"),
-    Variable("slot", "pebble", "1", "column of the pebble's cold variables (pid, t_entry, lithology)"),
-    Variable("status", "pebble", "1", "0 active, 1 ground to sand, 2 exported"),
-    Variable("cell", "pebble", "1", "index of the cell holding the pebble"),
-    Variable("sand_volume", "cell", "mm^3", "sand made in the cell (abraded volume plus pebbles ground to sand)"),
-    Variable("sand_count", "domain", "1", "pebbles ground to sand"),
-    Variable("exported_volume", "domain", "mm^3", "pebble volume exported through the offshore boundary"),
-    Variable("exported_count", "domain", "1", "pebbles exported"),
-    Variable("supplied_volume", "domain", "mm^3", "pebble volume supplied"),
-    Variable("supplied_count", "domain", "1", "pebbles supplied"),
+    Variable("pid", "pebble", "1", "pebble id, unique within a run", dtype="i8"),
+    Variable("slot", "pebble", "1", "column of the pebble's cold variables (pid, t_entry, declared columns)",
+             dtype="i4"),
+    Variable("status", "pebble", "1", "0 active, 1 ground to sand, 2 exported", dtype="i1"),
+    Variable("cell", "pebble", "1", "index of the cell holding the pebble", dtype="i4"),
 )}
+#: the engine's own domain total: the pebble volume at t = 0, the start of the volume balance
+ENGINE_TOTALS = (Variable("initial_volume", "domain", "mm3", "pebble volume at t = 0", balance=-1),)
 
 
 @numba.njit(cache=True)
@@ -123,16 +111,21 @@ class PebbleState:
         Cold rows ``COLD_ROWS``: t_entry (time).
     pid : (cold_capacity,) int64
         Pebble id of each slot.
-    lith : (cold_capacity,) int8
-        Lithology index of each slot (0 unless the lithology process assigns one).
-    sand_volume : (n_cells,) float64, mm^3
-    totals : dict of float
-        Domain totals ``sand_count, exported_volume, exported_count,
-        supplied_volume, supplied_count``, ``initial_volume`` and
-        ``exported_sand_volume`` (sand carried offshore by process ``sand``).
+    columns : dict of name -> (cold_capacity,) array
+        Declared per-pebble columns, one entry per slot.
+    cells : dict of name -> (n_cells,) array
+        Declared per-cell variables.
+    totals : dict of name -> float
+        Declared domain totals and the engine's ``initial_volume``.
+
+    Parameters
+    ----------
+    n_cells, capacity : int
+    registry : beachsim.beach.engine.variables.Registry, optional
+        The scene's declarations (default: none but the engine's).
     """
 
-    def __init__(self, n_cells: int, capacity: int):
+    def __init__(self, n_cells: int, capacity: int, registry: Registry | None = None):
         capacity = max(int(capacity), 16)
         self.F = np.zeros((len(HOT_ROWS), capacity))
         self.slot = np.zeros(capacity, dtype=np.int32)
@@ -140,14 +133,24 @@ class PebbleState:
         self.cell = np.zeros(capacity, dtype=np.int32)
         self.C = np.zeros((len(COLD_ROWS), capacity))
         self.pid = np.zeros(capacity, dtype=np.int64)
-        self.lith = np.zeros(capacity, dtype=np.int8)
         self.n = 0
         self.n_slots = 0
         self.next_pid = 0
-        self.sand_volume = np.zeros(n_cells)
-        self.totals = {"sand_count": 0.0, "exported_volume": 0.0, "exported_count": 0.0,
-                       "supplied_volume": 0.0, "supplied_count": 0.0, "initial_volume": 0.0,
-                       "exported_sand_volume": 0.0}
+        reg = Registry() if registry is None else registry
+        self._declared = reg
+        self.columns = {k: np.full(capacity, v.initial, dtype=v.dtype) for k, v in reg.columns.items()}
+        self.cells = {k: np.full(n_cells, v.initial, dtype=v.dtype) for k, v in reg.cells.items()}
+        self.totals = {v.name: float(v.initial) for v in ENGINE_TOTALS}
+        self.totals.update({k: float(v.initial) for k, v in reg.totals.items()})
+
+    def __getattr__(self, name):
+        # only reached when no attribute has the name: a declared column or cell variable
+        d = self.__dict__
+        for table in ("columns", "cells"):
+            if name in d.get(table, ()):
+                return d[table][name]
+        raise AttributeError(f"PebbleState has no variable {name!r} (declared: "
+                             f"{sorted(d.get('columns', {})) + sorted(d.get('cells', {}))})")
 
     @property
     def capacity(self) -> int:
@@ -173,7 +176,10 @@ class PebbleState:
             cap = max(need, int(self.pid.size * 1.5))
             self.C = self._grown(self.C, cap, self.n_slots)
             self.pid = self._grown(self.pid, cap, self.n_slots)
-            self.lith = self._grown(self.lith, cap, self.n_slots)
+            for k, arr in self.columns.items():
+                grown = np.full(cap, self._declared.columns[k].initial, dtype=arr.dtype)
+                grown[:self.n_slots] = arr[:self.n_slots]
+                self.columns[k] = grown
 
     def compact_slots(self) -> None:
         """Renumber the cold slots so that only those of pebbles held remain (keeps every pid)."""
@@ -181,7 +187,8 @@ class PebbleState:
         k = keep.size
         self.C[:, :k] = self.C[:, keep]
         self.pid[:k] = self.pid[keep]
-        self.lith[:k] = self.lith[keep]
+        for arr in self.columns.values():
+            arr[:k] = arr[keep]
         self.slot[:self.n] = np.arange(k, dtype=np.int32)
         self.n_slots = k
 
@@ -198,7 +205,8 @@ class PebbleState:
         self.slot[s] = np.arange(self.n_slots, self.n_slots + k, dtype=np.int32)
         self.C[T_ENTRY, c] = t
         self.pid[c] = np.arange(self.next_pid, self.next_pid + k)
-        self.lith[c] = 0
+        for name, arr in self.columns.items():  # a slot reused after compaction starts afresh
+            arr[c] = self._declared.columns[name].initial
         self.status[s] = ACTIVE
         self.cell[s] = cell
         self.n += k
@@ -212,7 +220,7 @@ class PebbleState:
         slots = self.slot[:self.n][ok]
         out.update({name: self.C[i, slots] for i, name in enumerate(COLD_ROWS)})
         out["pid"] = self.pid[slots]
-        out["lithology"] = self.lith[slots].astype(np.int64)
+        out.update({name: arr[slots] for name, arr in self.columns.items()})
         out["cell"] = self.cell[:self.n][ok].astype(np.int64)
         return out
 

@@ -2,8 +2,10 @@
 
 Both take the same calls from the driver (``write(t, record)``,
 ``write_snapshot(t, arrays)``, ``close(run_status, attrs)``) and build the
-same variables from :data:`beachsim.beach.engine.diagnostics.META`, so a run to a
-file and a run in memory give equal datasets. The netCDF file has an
+same variables from the declared outputs
+(:class:`beachsim.beach.engine.variables.Output`, as
+:class:`beachsim.beach.engine.diagnostics.Diagnostics` selects them), so a run to
+a file and a run in memory give equal datasets. The netCDF file has an
 unlimited ``time`` dimension, zlib-compressed variables, and is synced to
 disk after every output time, so an interrupted run leaves a readable file
 holding every completed output time; the global attribute ``run_status``
@@ -25,11 +27,20 @@ import numpy as np
 import xarray as xr
 
 from beachsim.beach.engine.cf import label_file_coord, time_file_attrs, time_file_values
-from beachsim.beach.engine.diagnostics import OUTPUT_META as META, SNAPSHOT_META, Grid
+from beachsim.beach.engine.diagnostics import Grid
 
 #: attributes of the CF ragged-array count of the snapshots
 SNAPSHOT_COUNT_ATTRS = {"long_name": "pebbles in the snapshot", "sample_dimension": "obs", "units": "1"}
-_CAN_BE_NAN = {"mean_length", "mean_y1", "mean_y2", "zingg_fraction"}
+
+
+def grid_dimensions(grid: Grid) -> dict:
+    """Every dimension of the grid's coordinates (but ``nv``) and its size."""
+    sizes = {}
+    for dims, vals, _ in grid.coords.values():
+        for d, n in zip(dims, np.shape(vals)):
+            if d != "nv":
+                sizes.setdefault(d, n)
+    return sizes
 
 
 def _attr_value(v):
@@ -92,14 +103,20 @@ class _JournalSource:
 
 
 class MemoryWriter:
-    """Keeps the records; :meth:`dataset` assembles the ``xarray.Dataset``."""
+    """Keeps the records; :meth:`dataset` assembles the ``xarray.Dataset``.
 
-    def __init__(self, grid: Grid, names: list[str], attrs: dict, snapshots: bool):
-        self.grid, self.names, self.attrs, self.snapshots = grid, names, dict(attrs), snapshots
+    ``outputs`` and ``snapshot_vars``: name -> :class:`~beachsim.beach.engine.variables.Output`
+    (``Diagnostics.outputs`` and ``Diagnostics.snapshots``); ``snapshots``: the scene asks for them.
+    """
+
+    def __init__(self, grid: Grid, outputs: dict, attrs: dict, snapshots: bool, snapshot_vars: dict):
+        self.grid, self.outputs, self.attrs, self.snapshots = grid, dict(outputs), dict(attrs), snapshots
+        self.names = list(outputs)
+        self.snapshot_vars = dict(snapshot_vars)
         self.times: list[float] = []
-        self.records: dict[str, list] = {k: [] for k in names}
+        self.records: dict[str, list] = {k: [] for k in self.names}
         self.snap_times: list[float] = []
-        self.snap: dict[str, list] = {k: [] for k in SNAPSHOT_META}
+        self.snap: dict[str, list] = {k: [] for k in self.snapshot_vars}
 
     def write(self, t: float, record: dict) -> None:
         self.times.append(float(t))
@@ -108,7 +125,7 @@ class MemoryWriter:
 
     def write_snapshot(self, t: float, arrays: dict) -> None:
         self.snap_times.append(float(t))
-        for k in SNAPSHOT_META:
+        for k in self.snapshot_vars:
             self.snap[k].append(arrays[k])
 
     def close(self, run_status: str, attrs: dict) -> None:
@@ -119,22 +136,22 @@ class MemoryWriter:
         coords = {k: xr.Variable(dims, vals, attrs) for k, (dims, vals, attrs) in self.grid.coords.items()}
         coords["time"] = xr.Variable(("time",), np.array(self.times, dtype=float), self.grid.time_attrs)
         data = {}
-        for k in self.names:
-            dims, dtype, attrs, _ = META[k]
-            data[k] = xr.Variable(dims, np.array(self.records[k], dtype=dtype).reshape(
-                (len(self.times),) + tuple(len(self.grid.coords[d][1]) for d in dims[1:])), attrs)
+        sizes = grid_dimensions(self.grid)
+        for k, o in self.outputs.items():
+            data[k] = xr.Variable(o.file_dims, np.array(self.records[k], dtype=o.dtype).reshape(
+                (len(self.times),) + tuple(sizes[d] for d in o.dims)), o.attrs)
         if self.snapshots:
             data["snapshot_time"] = xr.Variable(("snapshot",), np.array(self.snap_times, dtype=float),
                                                 self.grid.snapshot_time_attrs)
             data["snapshot_count"] = xr.Variable(
                 ("snapshot",), np.array([len(a) for a in self.snap["pebble_id"]], dtype="i4"), SNAPSHOT_COUNT_ATTRS)
-            for k, (dtype, attrs) in SNAPSHOT_META.items():
+            for k, o in self.snapshot_vars.items():
                 vals = np.concatenate(self.snap[k]) if self.snap[k] else np.zeros(0)
-                data[k] = xr.Variable(("obs",), vals.astype(dtype), attrs)
+                data[k] = xr.Variable(("obs",), vals.astype(o.dtype), o.attrs)
         ds = xr.Dataset(data, coords=coords, attrs={k: _attr_value(v) for k, v in self.attrs.items()})
         if self.grid.geolocated:
-            for k in self.names:
-                if "x" in META[k][0]:
+            for k, o in self.outputs.items():
+                if "x" in o.dims:
                     ds[k].attrs["coordinates"] = self.grid.aux_coordinates
         return ds
 
@@ -142,21 +159,22 @@ class MemoryWriter:
 class NetCDFWriter:
     """Streams records into a compressed CF netCDF4 file (see the module docstring)."""
 
-    def __init__(self, path: str | os.PathLike, grid: Grid, names: list[str], attrs: dict, snapshots: bool,
-                 complevel: int = 4):
+    def __init__(self, path: str | os.PathLike, grid: Grid, outputs: dict, attrs: dict, snapshots: bool,
+                 snapshot_vars: dict, complevel: int = 4):
         import netCDF4
 
         self.path = os.fspath(path)
-        self.names = names
+        self.outputs = dict(outputs)
+        self.names = list(outputs)
+        self.snapshot_vars = dict(snapshot_vars)
         self.time_attrs = grid.time_attrs
         nc = netCDF4.Dataset(self.path, "w", format="NETCDF4")
         self.nc = nc
         comp = {"zlib": complevel > 0, "complevel": complevel} if complevel > 0 else {}
         nc.createDimension("time", None)
         nc.createDimension("nv", 2)
-        for d in ("x", "length_bin", "y1_bin", "y2_bin", "zingg_class", "lithology"):
-            if d in grid.coords:
-                nc.createDimension(d, len(grid.coords[d][1]))
+        for d, n in grid_dimensions(grid).items():
+            nc.createDimension(d, n)
         for k, (dims, vals, vattrs) in grid.coords.items():
             if vals.dtype == object:  # labels: CF flag coordinate (see beachsim.beach.engine.cf)
                 vals, vattrs = label_file_coord(vals, vattrs)
@@ -165,12 +183,10 @@ class NetCDFWriter:
             v.setncatts(vattrs)
         t = nc.createVariable("time", "f8", ("time",))
         t.setncatts(time_file_attrs(grid.time_attrs, axis=True))
-        for k in names:
-            dims, dtype, vattrs, _ = META[k]
-            fill = np.nan if k in _CAN_BE_NAN else False
-            v = nc.createVariable(k, dtype, dims, fill_value=fill, **comp)
-            v.setncatts(vattrs)
-            if grid.geolocated and "x" in dims:
+        for k, o in self.outputs.items():
+            v = nc.createVariable(k, o.dtype, o.file_dims, fill_value=o.fill_value, **comp)
+            v.setncatts(o.attrs)
+            if grid.geolocated and "x" in o.dims:
                 v.coordinates = grid.aux_coordinates
         if snapshots:
             nc.createDimension("snapshot", None)
@@ -179,9 +195,9 @@ class NetCDFWriter:
             v.setncatts(time_file_attrs(grid.snapshot_time_attrs, axis=False))
             v = nc.createVariable("snapshot_count", "i4", ("snapshot",), fill_value=False)
             v.setncatts(SNAPSHOT_COUNT_ATTRS)
-            for k, (dtype, vattrs) in SNAPSHOT_META.items():
-                v = nc.createVariable(k, dtype, ("obs",), fill_value=False, **comp)
-                v.setncatts(vattrs)
+            for k, o in self.snapshot_vars.items():
+                v = nc.createVariable(k, o.dtype, ("obs",), fill_value=o.fill_value, **comp)
+                v.setncatts(o.attrs)
         self.snapshots = snapshots
         nc.setncatts({k: _attr_value(v) for k, v in attrs.items()})
         nc.run_status = "running"
@@ -248,7 +264,7 @@ class NetCDFWriter:
     def write_snapshot(self, t: float, arrays: dict) -> None:
         n = len(arrays["pebble_id"])
         s = slice(self.n_obs, self.n_obs + n)
-        for name in SNAPSHOT_META:
+        for name in self.snapshot_vars:
             if n:
                 self._put(name, s, arrays[name])
         self._put("snapshot_count", self.n_snap, n)
@@ -305,7 +321,7 @@ class NetCDFWriter:
             for name in ("snapshot_time", "snapshot_count"):
                 self._put(name, slice(0, n_snap), source.values(name, n_snap))
             if n_obs:
-                for name in SNAPSHOT_META:
+                for name in self.snapshot_vars:
                     self._put(name, slice(0, n_obs), source.values(name, n_obs))
 
     def close(self, run_status: str, attrs: dict) -> None:

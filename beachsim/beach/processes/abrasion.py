@@ -21,7 +21,7 @@ Each abrasion step
    :func:`beachsim.box.unified.pair_step_substepped` (collisional flow plus the
    scene's friction law, each pebble the other's abrader, axes re-sorted).
    With lithologies each pebble's rates are multiplied by its erodibility
-   over its partner's (:mod:`beachsim.beach.lithology`); a pair of equal
+   over its partner's (:mod:`beachsim.beach.processes.erodibility`); a pair of equal
    factors takes the same unscaled call, others the same kernel with the two rate factors.
    The abraded volume ``V_before - V_after`` (inscribed ellipsoids) goes to
    the cell's sand. When a pebble's smallest half-axis falls below the sand
@@ -45,10 +45,11 @@ from beachsim.box.shape_time import shape_time_increment
 from beachsim.beach.engine.dispatch import stream_tuple
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 from beachsim.beach.engine.process import N_STREAMS, Context, Process
+from beachsim.beach.engine.variables import Input, Stream, Variable
 from beachsim.config.keys import Key
 from beachsim.config.options import PAIR_SCHEMES
-from beachsim.beach.engine.state import ACTIVE, SAND, TAU, U1, U2, U3, PebbleState, pebble_volume
-from beachsim.beach.lithology import pair_rate_factors
+from beachsim.beach.engine.state import ACTIVE, HOT_ROWS, SAND, TAU, U1, U2, U3, PebbleState, pebble_volume
+from beachsim.beach.processes.erodibility import pair_rate_factors
 from beachsim.box.unified import SCHEMES, STEP_TOO_LARGE, VANISHED, pair_step_substepped
 
 # columns of the per-cell statistics returned by the abrasion kernel
@@ -221,7 +222,7 @@ def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s
     lith, erod : (cold_capacity,) int8, (n_lithologies,) float64
         Lithology of each slot and the erodibility of each lithology (1). With an empty ``erod`` (no
         lithologies) every pair takes the unscaled step; otherwise the pair's rate factors are
-        :func:`beachsim.beach.lithology.pair_rate_factors` (module :mod:`beachsim.beach.lithology`).
+        :func:`beachsim.beach.processes.erodibility.pair_rate_factors`.
     lone : bool
         Abrade the unpaired pebble of an odd cell (also a pebble alone in its cell) against a virtual
         twin (the self-dual flow, see :data:`LONE_ABRADERS`); otherwise it is copied unchanged.
@@ -325,8 +326,24 @@ class Abrasion(Process):
                             "self-dual flow; docs/beach_model.md)", choices=LONE_ABRADERS),
     }
     operator = "abrasion"
+    clock = "abrasion"  # a time forcing advances abrasion by its impacts (beachsim.beach.processes.forcing)
     reads = ("u1", "u2", "u3", "cell", "status", "tau", "lithology")
     writes = ("u1", "u2", "u3", "status", "tau", "sand_volume", "sand_count")
+    # always: every file holds the same volume budget (zero sand where nothing abrades)
+    variables = (
+        Variable("sand_volume", "cell", "mm3", "sand made in the cell since t = 0 (abraded volume plus pebbles "
+                 "ground to sand)", output=True, diagnostic="sand_volume", always=True, balance=+1,
+                 total=("total_sand_volume", "sand volume made in the domain since t = 0")),
+        Variable("sand_count", "domain", "1", "pebbles ground to sand since t = 0", output=True, output_dtype="i4",
+                 always=True),
+    )
+    streams = (Stream("pairing", key=2, parallel=True),)
+    inputs = {
+        "friction": Input("(law code, nu_s, nu_r): the friction law of F^u and its coefficients (mm per time "
+                          "unit); collisional only without process friction", (0, 0.0, 0.0)),
+        "erodibility": Input("relative erodibility of each lithology (1), indexed by the per-pebble column "
+                             "`lithology`; None: one rock", None),
+    }
     doc = ("random matching within each cell (odd one out sits out, or with lone_abrader = twin is abraded by "
            "a copy of itself), each pair advanced by the unified flow F^u through "
            "`beachsim.box.unified.pair_step_substepped` (with lithologies, each pebble's rates times its "
@@ -335,7 +352,6 @@ class Abrasion(Process):
 
     def __init__(self, cfg, ctx: Context):
         super().__init__(cfg, ctx)
-        self.law, self.nu_s, self.nu_r = 0, 0.0, 0.0
         self.scheme = SCHEMES[self.params["scheme"]]
         self.stats = np.zeros((ctx.n_cells, 4), dtype=np.int64)
         self.start = np.zeros(ctx.n_cells + 1, dtype=np.int64)
@@ -348,22 +364,26 @@ class Abrasion(Process):
         self.pairs = 0
         self.substeps = 0
         self.lone = self.params["lone_abrader"] == "twin"
-        self.erodibility = np.zeros(0)  # no lithologies: every pair takes the unscaled step
-        self.clock = None  # the forcing process's time change, if any
+        # no lithologies: every pair takes the unscaled step (the kernel never reads the column)
+        self._one_rock = np.zeros(0)
+        self._no_column = np.zeros(0, dtype=np.int8)
 
-    def set_lithologies(self, erodibility) -> None:
-        """Called by the lithology process: the relative erodibility of each lithology (1)."""
-        self.erodibility = np.asarray(erodibility, dtype=float)
+    @classmethod
+    def bytes_per_pebble(cls, cfg: dict) -> int:
+        """The records by cell (hot rows and slot, a cache line) and the shuffle positions (i4)."""
+        return 8 * record_width(len(HOT_ROWS)) + 4
 
-    def set_friction(self, law: int, nu_s: float, nu_r: float) -> None:
-        """Called by the friction process: the law code and coefficients (mm per time unit) of F^u."""
-        self.law, self.nu_s, self.nu_r = law, nu_s, nu_r
+    @classmethod
+    def time_step_limit(cls, level, get) -> float | None:
+        """The level's step measured at ``rate = 1``: box time per step ``rate * dt`` is kept at most that."""
+        rate = float(get("rate"))
+        return level.beach_dt / rate if rate > 1.0 else None
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
-        if self.clock is not None:
-            dt = self.clock.abrasion_dt(t, dt)
-            if dt == 0.0:  # calm: no impacts, nothing abrades (the state is left as it is)
-                return
+        law, nu_s, nu_r = self.inputs["friction"]
+        erod = self.inputs["erodibility"]
+        erod = self._one_rock if erod is None else erod
+        lith = state.columns.get("lithology", self._no_column) if erod.size else self._no_column
         cap = state.capacity
         if self._idx.size < cap:  # positions: int32 while they fit (half the traffic of the shuffle)
             self._idx = np.zeros(cap, dtype=np.int32 if cap < 2**31 else np.int64)
@@ -373,9 +393,9 @@ class Abrasion(Process):
                                   self._counts, self._records)
         p = self.params
         pair_and_abrade(self._records, self._idx, self.start, nc, self.ctx.streams("pairing"), state.F, state.slot,
-                        state.status, state.cell, p["rate"] * dt, self.nu_s, self.nu_r, self.law, self.scheme,
+                        state.status, state.cell, p["rate"] * dt, nu_s, nu_r, law, self.scheme,
                         p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
-                        state.sand_volume, self.stats, state.lith, self.erodibility, self.lone)
+                        state.cells["sand_volume"], self.stats, lith, erod, self.lone)
         tot = column_totals(self.stats)
         state.totals["sand_count"] += float(tot[ST_SAND])
         self.pairs += tot[ST_PAIRS]

@@ -2,8 +2,10 @@
 
 Transport detects the crossings (including those within a step, by the
 Brownian-bridge probability, see :mod:`beachsim.beach.processes.transport`);
-this process makes transport's seaward edge absorbing, flags the pebbles
-outside and books their volume to the exported total.
+this process makes transport's seaward edge absorbing (and the sand field's,
+when the scene has ``sand``) through their declared input
+``offshore_boundary``, flags the pebbles outside and books their volume to
+the exported total.
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import numba
 
 from beachsim.beach.engine.process import Process
 from beachsim.beach.engine.state import ACTIVE, EXPORTED, U1, U2, U3, X, PebbleState, pebble_volume
+from beachsim.beach.engine.variables import Variable
 from beachsim.config.keys import Key
 
 
@@ -38,14 +41,21 @@ class Export(Process):
     }
     operator = "transport"
     requires = ("transport",)
-    modifies = ("transport",)
+    sets = {"transport": ("offshore_boundary",), "sand": ("offshore_boundary",)}
     after = ("transport",)  # flags what transport moved past x = 0
     reads = ("x", "u1", "u2", "u3", "status")
     writes = ("status", "exported_volume", "exported_count")
+    # always: every file holds the same volume budget (nothing exported without the process)
+    variables = (
+        Variable("exported_volume", "domain", "mm3", "pebble volume exported offshore since t = 0", output=True,
+                 always=True, balance=+1),
+        Variable("exported_count", "domain", "1", "pebbles exported offshore since t = 0", output=True,
+                 output_dtype="i4", always=True),
+    )
     doc = "pebbles that crossed x = 0 leave (status exported, volume booked to the exported total)"
 
-    def modify(self, target: Process) -> None:
-        target.set_offshore_boundary(absorbing=True)
+    def values_for(self, target: str) -> dict:
+        return {"offshore_boundary": "absorbing"}
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
         k, vol = export_seaward(state.F, state.status, state.n)

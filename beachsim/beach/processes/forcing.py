@@ -76,10 +76,18 @@ class ForcingRecord:
 
 
 class ForcingClock:
-    """The forced clocks of transport and abrasion (what :class:`Forcing` hands to the processes it modifies)."""
+    """The forced clocks of transport and abrasion: the scene's time forcing (``Forcing.forced_clock``).
+
+    The driver asks it for the effective step of every process that declares
+    a ``clock`` (:meth:`dt`), so the forced step is computed in one place.
+    """
 
     def __init__(self, transport: ForcingRecord, abrasion: ForcingRecord):
         self.transport, self.abrasion = transport, abrasion
+
+    def dt(self, clock: str, t: float, dt: float) -> float:
+        """Time advanced over the step ``[t, t + dt]`` by the clock ``"transport"`` or ``"abrasion"``."""
+        return self.transport_dt(t, dt) if clock == "transport" else self.abrasion_dt(t, dt)
 
     def transport_dt(self, t: float, dt: float) -> float:
         """Transport time (s at the reference sea state) advanced over the step ``[t, t + dt]``."""
@@ -168,15 +176,15 @@ class Forcing(Process):
                            "seconds since it (or dates), output times are in CF units seconds since it"),
     }
     operator = "modifier"
-    modifies = ("transport", "abrasion", "sand")
-    doc = ("changes the clocks of transport, sand and abrasion: each step advances them by dt times the record's "
-           "mean intensity over the step (calm: nothing moves or abrades); time in seconds")
+    doc = ("forces the clocks of the processes that follow one (transport, sand: the transport clock; abrasion: "
+           "the abrasion clock): each step advances them by dt times the record's mean intensity over the step "
+           "(calm: nothing moves or abrades); time in seconds")
 
     def __init__(self, cfg, ctx: Context):
         super().__init__(cfg, ctx)
         self.origin = _parse_origin(self.params["time_origin"], "<forcing>")
         self.times, self.values = read_record(self.params["file"], self.params["variable"], self.origin)
-        self.clock = ForcingClock(*self.intensities(self.params, self.times, self.values))
+        self._clock = ForcingClock(*self.intensities(self.params, self.times, self.values))
 
     @staticmethod
     def intensities(f: dict, times, values) -> tuple[ForcingRecord, ForcingRecord]:
@@ -227,15 +235,15 @@ class Forcing(Process):
                                   f"record, {i_max!r}) must be < 1 (an explicit step would overshoot the null "
                                   f"point); got dt={cfg['time']['dt']!r}")
 
-    def modify(self, target: Process) -> None:
-        target.clock = self.clock
+    def forced_clock(self) -> ForcingClock:
+        return self._clock
 
     def time_clock(self) -> dict:
         """The model time's clock: one unit is a second, counted from the record's origin (UTC)."""
         return {"unit_seconds": 1.0, "time_origin": str(self.origin).replace("T", " ")}
 
     def attrs(self) -> dict:
-        it, ia = self.clock.transport, self.clock.abrasion
+        it, ia = self._clock.transport, self._clock.abrasion
         with open(self.params["file"], "rb") as fh:  # the record is not in config_json: identify it
             digest = hashlib.sha256(fh.read()).hexdigest()
         return {"forcing_file": os.path.basename(self.params["file"]), "forcing_sha256": digest,

@@ -1,7 +1,7 @@
 """Friction: the sliding and rolling box flows added to abrasion's collisional flow (the unified flow F^u).
 
-Friction has no step of its own: it is a modifier of the abrasion process,
-to which it hands its law code and coefficients before the run.
+Friction has no step of its own: it sets the abrasion process's input
+``friction`` (a declared link) to its law code and coefficients.
 """
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ class Friction(Process):
     }
     operator = "modifier"
     requires = ("abrasion",)
-    modifies = ("abrasion",)
+    sets = {"abrasion": ("friction",)}
     reads = ("u1", "u2", "u3")
     writes = ("u1", "u2", "u3")
     doc = ("adds the sliding and rolling box flows of `beachsim.box.friction` to the abrasion's collisional flow "
@@ -57,8 +57,8 @@ class Friction(Process):
             raise ConfigError(source, "friction.fixed_point", f"needs y1 < y2 (open Zingg triangle); got "
                               f"{[y1, y2]!r}")
 
-    def modify(self, target: Process) -> None:
-        target.set_friction(self.law, float(self.nu_s), float(self.nu_r))
+    def values_for(self, target: str) -> dict:
+        return {"friction": (self.law, float(self.nu_s), float(self.nu_r))}
 
     def attrs(self) -> dict:
         return {"friction_nu_s": float(self.nu_s), "friction_nu_r": float(self.nu_r)}

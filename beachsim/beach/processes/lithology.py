@@ -8,23 +8,56 @@ the mixes of the initial and the supplied pebbles by fraction. The process
   it is supplied (it steps after ``supply`` in the transport operator), from
   its own random stream (``Context.rng("lithology")``): the streams of every
   other process are those of the same scene without lithologies;
-* gives the abrasion process the erodibilities (``modifies = ("abrasion",)``),
-  which scales each pebble's rates in a pair by the rule of
-  :mod:`beachsim.beach.lithology`;
-* makes the output hold per-cell count and volume by lithology
-  (``lithology_count``, ``lithology_volume`` on the ``lithology`` dimension).
+* sets the abrasion process's input ``erodibility`` (a declared link,
+  ``sets = {"abrasion": ("erodibility",)}``), with which abrasion scales each
+  pebble's rates in a pair by the rule of
+  :mod:`beachsim.beach.processes.erodibility`;
+* owns the per-pebble column ``lithology`` (one byte per slot) and records
+  per-cell count and volume by lithology (``lithology_count``,
+  ``lithology_volume`` on the ``lithology`` dimension, whose coordinates it
+  gives with the erodibilities and densities).
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from beachsim.beach.engine.process import Context, Process
-from beachsim.beach.engine.state import PebbleState
-from beachsim.beach.lithology import draw_lithologies
+from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, PebbleState, pebble_volume
+from beachsim.beach.engine.variables import Output, Variable
 from beachsim.config.keys import ConfigError, Key
 
 #: most lithologies a scene may declare (the per-pebble index is one byte)
 MAX_LITHOLOGIES = 100
+
+
+def draw_lithologies(rng: np.random.Generator, k: int, fractions) -> np.ndarray:
+    """``k`` lithology indices drawn independently with probabilities ``fractions`` (summing to 1), int8.
+
+    One uniform draw per pebble, mapped through the cumulative fractions (a
+    single lithology draws nothing, so it uses no random numbers).
+    """
+    f = np.asarray(fractions, dtype=float)
+    if f.size == 1 or k == 0:
+        return np.zeros(k, dtype=np.int8)
+    edges = np.cumsum(f)[:-1] / f.sum()
+    return np.searchsorted(edges, rng.random(k), side="right").astype(np.int8)
+
+
+@numba.njit(cache=True)
+def accumulate_lithology(F, slot, lith, status, cell, n, count, volume):
+    """Per cell and lithology: number of active pebbles and their volume (mm^3); ``count``, ``volume`` zeroed.
+
+    ``count`` and ``volume`` are ``(n_cells, n_lithologies)``; the lithology of
+    hot column ``i`` is ``lith[slot[i]]``.
+    """
+    for i in range(n):
+        if status[i] != ACTIVE:
+            continue
+        c = cell[i]
+        li = lith[slot[i]]
+        count[c, li] += 1
+        volume[c, li] += pebble_volume(F[U1, i], F[U2, i], F[U3, i])
 
 
 class Lithology(Process):
@@ -47,9 +80,17 @@ class Lithology(Process):
     }
     operator = "transport"
     after = ("supply",)
-    modifies = ("abrasion",)
+    sets = {"abrasion": ("erodibility",)}
     reads = ("pid",)
     writes = ("lithology",)
+    variables = (Variable("lithology", "pebble", "1", "index of the pebble's lithology in lithology.names",
+                          dtype="i1"),)
+    outputs = (
+        Output("lithology_count", ("x", "lithology"), "i4", {"long_name": "number of pebbles of each lithology in "
+               "the cell", "units": "1"}),
+        Output("lithology_volume", ("x", "lithology"), "f8", {"long_name": "pebble volume of each lithology in the "
+               "cell (inscribed ellipsoids)", "units": "mm3"}),
+    )
     doc = ("assigns each initial and supplied pebble a lithology drawn from the declared mix; abrasion scales a "
            "pebble's rates by its erodibility over its partner's; per-lithology count and volume per cell "
            "are written")
@@ -82,8 +123,26 @@ class Lithology(Process):
                 raise ConfigError(source, f"lithology.{key}", f"fractions must sum to 1; got {v!r} "
                                   f"(sum {sum(v)!r})")
 
-    def modify(self, target: Process) -> None:
-        target.set_lithologies(self.erodibility)
+    @classmethod
+    def coords(cls, cfg: dict) -> dict:
+        li = cfg["lithology"]
+        return {
+            "lithology": (("lithology",), np.array(li["names"], dtype=object), {"long_name": "lithology"}),
+            "lithology_erodibility": (("lithology",), np.array(li["erodibility"], dtype=float),
+                                      {"long_name": "relative erodibility of the lithology", "units": "1"}),
+            "lithology_density": (("lithology",), np.array(li["density"], dtype=float),
+                                  {"long_name": "density of the lithology", "units": "kg m-3"}),
+        }
+
+    def values_for(self, target: str) -> dict:
+        return {"erodibility": self.erodibility}
+
+    def record(self, state: PebbleState) -> dict:
+        nc, n_lith = self.ctx.n_cells, len(self.names)
+        lc, lv = np.zeros((nc, n_lith), dtype=np.int64), np.zeros((nc, n_lith))
+        accumulate_lithology(state.F, state.slot, state.columns["lithology"], state.status, state.cell, state.n,
+                             lc, lv)
+        return {"lithology_count": lc.astype(np.int32), "lithology_volume": lv}
 
     def _assign(self, state: PebbleState, fractions) -> None:
         """Draw the lithology of the pebbles with pid >= ``self.assigned`` (the newest slots)."""
@@ -96,7 +155,8 @@ class Lithology(Process):
             slots = np.flatnonzero(state.pid[:state.n_slots] >= self.assigned)  # slots were renumbered
             order = np.argsort(state.pid[slots], kind="stable")
             s = slots[order]
-        state.lith[s] = draw_lithologies(self.rng, state.lith[s].size, fractions)
+        lith = state.columns["lithology"]
+        lith[s] = draw_lithologies(self.rng, lith[s].size, fractions)
         self.assigned = state.next_pid
 
     def prepare(self, state: PebbleState) -> None:

@@ -7,10 +7,10 @@ concentration ``c = V / dx`` (mm^3 per m of transect) obeying
 
 with diffusivity ``D`` (m^2 per time unit), a seaward drift speed ``w >= 0``
 (m per time unit: the fines are carried offshore by the backwash and the
-undertow) and the source ``q`` made by abrasion (booked to the cell by the
-abrasion operator). Boundaries: no flux through the berm crest ``x = L``;
+undertow) and the source ``q`` made by abrasion (booked to the cell variable
+``sand_volume`` that abrasion declares). Boundaries: no flux through the berm crest ``x = L``;
 at the seaward edge ``x = 0`` no flux (reflecting) or, when the scene has
-``export``, outflow of the drift flux ``w c(0)`` with no diffusive flux
+``export`` (which sets the input ``offshore_boundary``), outflow of the drift flux ``w c(0)`` with no diffusive flux
 (zero-gradient outflow), the volume booked to the ``exported_sand_volume``
 total.
 
@@ -43,7 +43,8 @@ import numba
 import numpy as np
 
 from beachsim.beach.engine.process import Context, Process
-from beachsim.beach.engine.state import PebbleState, Variable
+from beachsim.beach.engine.state import PebbleState
+from beachsim.beach.engine.variables import Input, Variable
 from beachsim.config.keys import Key
 
 
@@ -110,9 +111,12 @@ class Sand(Process):
                            "(backwash and undertow carrying the fines offshore)", lo=0.0),
     }
     operator = "transport"
+    clock = "transport"  # a time forcing drives the sand field like the pebbles' transport
     after = ("transport",)
-    provides = (Variable("exported_sand_volume", "domain", "mm^3",
-                         "sand carried out through the offshore boundary (process `sand` with `export`)"),)
+    variables = (Variable("exported_sand_volume", "domain", "mm3", "sand volume carried offshore through x = 0 "
+                          "since t = 0", output=True, balance=+1),)
+    inputs = {"offshore_boundary": Input("'reflecting' (no flux through x = 0) or 'absorbing' (outflow of the drift "
+                                         "flux; process export sets it)", "reflecting")}
     reads = ("sand_volume",)
     writes = ("sand_volume", "exported_sand_volume")
     doc = ("the cells' sand diffuses (D) and drifts seaward (w) by a conservative upwind finite-volume step; "
@@ -120,18 +124,18 @@ class Sand(Process):
 
     def __init__(self, cfg, ctx: Context):
         super().__init__(cfg, ctx)
-        self.outflow = "export" in ctx.names
-        self.flux = np.zeros(ctx.n_cells + 1)
-        self.clock = None  # the forcing process's time change, if any
+        self._flux = np.zeros(ctx.n_cells + 1)  # scratch
+
+    @property
+    def outflow(self) -> bool:
+        return self.inputs["offshore_boundary"] == "absorbing"
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
-        if self.clock is not None:
-            dt = self.clock.transport_dt(t, dt)
         p = self.params
         if dt == 0.0 or (p["diffusivity"] == 0.0 and p["drift_speed"] == 0.0):
             return
-        out = sand_transport_step(state.sand_volume, self.ctx.dx, dt, p["diffusivity"], p["drift_speed"],
-                                  self.outflow, self.flux)
+        out = sand_transport_step(state.cells["sand_volume"], self.ctx.dx, dt, p["diffusivity"], p["drift_speed"],
+                                  self.outflow, self._flux)
         state.totals["exported_sand_volume"] += out
 
     def attrs(self) -> dict:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import PebbleState
+from beachsim.beach.engine.variables import Stream, Variable
 from beachsim.beach.population import add_population, check_population, population_keys
 from beachsim.config.keys import Key
 
@@ -19,6 +20,15 @@ class Supply(Process):
     operator = "transport"
     reads = ()
     writes = ("x", "u1", "u2", "u3", "t_entry", "pid", "status", "cell", "supplied_volume", "supplied_count")
+    # always: every file holds the same volume budget (nothing supplied without the process)
+    variables = (
+        Variable("supplied_volume", "domain", "mm3", "pebble volume supplied since t = 0", output=True,
+                 always=True, balance=-1),
+        Variable("supplied_count", "domain", "1", "pebbles supplied since t = 0", output=True, output_dtype="i4",
+                 always=True),
+    )
+    streams = (Stream("supply", key=1),)
+    adds_pebbles_by = ("supply.rate",)
     doc = ("Poisson(rate dt) new pebbles per step with the section's size and shape distributions, uniform "
            "on [x_min, x_max] (default: the seaward cell, e.g. longshore supply)")
 
@@ -28,6 +38,10 @@ class Supply(Process):
         if self.p["x_max"] is None:  # the seaward cell (the schema checked x_min < dx)
             self.p["x_max"] = ctx.dx
         self.sand = cfg["abrasion"]["sand_threshold"]
+
+    @classmethod
+    def added_pebbles(cls, cfg: dict, duration: float) -> float:
+        return float(cfg["supply"]["rate"]) * duration
 
     @classmethod
     def check_config(cls, cfg: dict, source: str) -> None:

@@ -49,6 +49,7 @@ from scipy.special import ndtr
 from beachsim.beach.engine.dispatch import stream_tuple
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, X, PebbleState, cell_index
+from beachsim.beach.engine.variables import Input, Stream
 from beachsim.config.keys import ConfigError, Key
 
 #: drift laws (code = index)
@@ -301,7 +302,11 @@ class Transport(Process):
                                "none: size only)", choices=SHAPE_SELECTIONS),
     }
     operator = "transport"
+    clock = "transport"  # a time forcing scales the drift and the walk (beachsim.beach.processes.forcing)
     after = ("supply",)  # new pebbles move in the step they arrive
+    streams = (Stream("transport", key=3, parallel=True),)
+    inputs = {"offshore_boundary": Input("'reflecting' or 'absorbing' (a Brownian-bridge crossing leaves; process "
+                                         "export sets it)", "reflecting")}
     reads = ("x", "u1", "u2", "u3", "status")
     writes = ("x", "cell")
     doc = ("drift by size (and shape) plus a random walk, reflecting at the berm crest and, "
@@ -310,8 +315,6 @@ class Transport(Process):
     def __init__(self, cfg, ctx: Context):
         super().__init__(cfg, ctx)
         self.law, self.p = law_parameters(self.params, ctx.length)
-        self.reflect_offshore = True  # export (a modifier of transport) makes it absorbing
-        self.clock = None  # the forcing process's time change, if any
         self._ln_memo = self._u3_memo = np.zeros(0)  # logs of sizes kept between half-steps (random_walk_step)
 
     @classmethod
@@ -329,15 +332,25 @@ class Transport(Process):
                               f"overshoot the null point); got dt={dt!r} with transport.restoring_rate="
                               f"{t['restoring_rate']!r}")
 
-    def set_offshore_boundary(self, absorbing: bool) -> None:
-        """Called by the export process: the seaward edge absorbs (Brownian-bridge crossing) or reflects."""
-        self.reflect_offshore = not absorbing
+    @property
+    def reflect_offshore(self) -> bool:
+        """The seaward edge reflects (else a pebble crossing it leaves: input ``offshore_boundary``)."""
+        return self.inputs["offshore_boundary"] == "reflecting"
+
+    @classmethod
+    def bytes_per_pebble(cls, cfg: dict) -> int:
+        """The remembered log of each position's size and the size it belongs to (2 f8)."""
+        return 16
+
+    @classmethod
+    def time_step_limit(cls, level, get) -> float | None:
+        """The null-point drift's ``restoring_rate * dt`` is kept at most what the level measured."""
+        if get("law") != "null_point":
+            return None
+        k = float(get("restoring_rate"))
+        return level.beach_kdt / k if k > 0.0 else None
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
-        if self.clock is not None:
-            dt = self.clock.transport_dt(t, dt)
-            if dt == 0.0:  # calm: nothing moves (and no random numbers are drawn)
-                return
         if self._u3_memo.size < state.capacity:  # NaN equals no size: the first step computes every log
             self._ln_memo = np.zeros(state.capacity)
             self._u3_memo = np.full(state.capacity, np.nan)

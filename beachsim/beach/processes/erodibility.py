@@ -1,9 +1,10 @@
-"""Lithologies: the pair-abrasion rule between rock types, lithology draws and per-lithology cell sums.
+"""The pair-abrasion rule between rock types: each pebble's rate factor from the two erodibilities.
 
 A scene that runs the ``lithology`` process declares a list of rock types,
 each with a relative erodibility ``e`` (dimensionless) and a density
-(kg m^-3); every pebble carries the index of its rock type in the cold state
-array ``PebbleState.lith``.
+(kg m^-3); every pebble carries the index of its rock type in the per-pebble
+column ``lithology`` that process declares, and the abrasion kernel scales
+each pebble's rates by :func:`pair_rate_factors`.
 
 The pair rule (derived in ``docs/beach_model.md``, "Lithologies")
 -----------------------------------------------------------------
@@ -31,9 +32,6 @@ of their erodibilities whatever the mix.
 from __future__ import annotations
 
 import numba
-import numpy as np
-
-from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, pebble_volume
 
 
 @numba.njit(cache=True)
@@ -44,32 +42,3 @@ def pair_rate_factors(e_p, e_q):
     give exactly ``(1.0, 1.0)`` (IEEE division of equal finite numbers).
     """
     return e_p / e_q, e_q / e_p
-
-
-def draw_lithologies(rng: np.random.Generator, k: int, fractions) -> np.ndarray:
-    """``k`` lithology indices drawn independently with probabilities ``fractions`` (summing to 1), int8.
-
-    One uniform draw per pebble, mapped through the cumulative fractions (a
-    single lithology draws nothing, so it uses no random numbers).
-    """
-    f = np.asarray(fractions, dtype=float)
-    if f.size == 1 or k == 0:
-        return np.zeros(k, dtype=np.int8)
-    edges = np.cumsum(f)[:-1] / f.sum()
-    return np.searchsorted(edges, rng.random(k), side="right").astype(np.int8)
-
-
-@numba.njit(cache=True)
-def accumulate_lithology(F, slot, lith, status, cell, n, count, volume):
-    """Per cell and lithology: number of active pebbles and their volume (mm^3); ``count``, ``volume`` zeroed.
-
-    ``count`` and ``volume`` are ``(n_cells, n_lithologies)``; the lithology of
-    hot column ``i`` is ``lith[slot[i]]``.
-    """
-    for i in range(n):
-        if status[i] != ACTIVE:
-            continue
-        c = cell[i]
-        li = lith[slot[i]]
-        count[c, li] += 1
-        volume[c, li] += pebble_volume(F[U1, i], F[U2, i], F[U3, i])

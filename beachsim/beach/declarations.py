@@ -1,0 +1,38 @@
+"""A scene's declarations: its process classes, the registry of their variables and outputs, its output grid.
+
+The one place where the engine's declarations
+(:mod:`beachsim.beach.engine.variables`) meet the process classes of a scene,
+shipped (:data:`beachsim.beach.processes.PROCESSES`) and the user's: the
+model, the ensemble store and the documentation all ask here, so each sees
+the same variables, outputs and coordinates.
+"""
+from __future__ import annotations
+
+from beachsim.beach.engine.diagnostics import ENGINE_OUTPUTS, Diagnostics, Grid
+from beachsim.beach.engine.process import ENGINE_STREAMS, Process
+from beachsim.beach.engine.state import ENGINE_TOTALS
+from beachsim.beach.engine.variables import Registry, collect
+from beachsim.beach.processes import PROCESSES
+
+
+def scene_classes(processes: dict[str, type[Process]] | None = None) -> dict[str, type[Process]]:
+    """The shipped process classes with the user's ``processes`` added or replacing them (name -> class)."""
+    return {**PROCESSES, **(processes or {})}
+
+
+def scene_registry(cfg: dict, classes: dict[str, type[Process]]) -> Registry:
+    """The declarations of a validated scene (the engine's, then each known class's, in order)."""
+    return collect(classes.values(), cfg["processes"], ENGINE_TOTALS, ENGINE_OUTPUTS, ENGINE_STREAMS)
+
+
+def scene_grid(cfg: dict, classes: dict[str, type[Process]]) -> Grid:
+    """The output coordinates of a validated scene, with those of its processes' extra dimensions."""
+    extra = {}
+    for name in cfg["processes"]:
+        extra.update(classes[name].coords(cfg))
+    return Grid(cfg, extra)
+
+
+def scene_diagnostics(cfg: dict, classes: dict[str, type[Process]], processes=()) -> Diagnostics:
+    """The :class:`Diagnostics` of a validated scene (``processes``: its instances, for their own outputs)."""
+    return Diagnostics(cfg, scene_grid(cfg, classes), scene_registry(cfg, classes), processes)
