@@ -21,7 +21,8 @@ from beachsim.beach.engine.cf import open_output
 from beachsim.beach.engine.process import (
     Context, Process, check_writes, process_table_markdown, step_order, variables_table_markdown,
 )
-from beachsim.beach.engine.state import VARIABLES, Variable
+from beachsim.beach.engine.state import VARIABLES
+from beachsim.beach.engine.variables import Input, Output, Stream, Variable
 from beachsim.beach.engine.checkpoint import ResumeError
 from beachsim.beach.engine.output_files import OutputPathError
 from beachsim.beach.memory import check_resources, estimate_memory
@@ -30,6 +31,6 @@ from beachsim.beach.processes import PROCESSES
 from beachsim.beach.schema import SCHEMA, build_schema, default_config, schema_markdown, validate_config
 from beachsim.config.keys import ConfigError, Key
 
-__all__ = ["Beach", "open_output", "resume", "ResumeError", "OutputPathError", "estimate_memory", "check_resources", "PROCESSES", "Process", "Context", "Variable", "VARIABLES", "SCHEMA", "ConfigError", "Key",
+__all__ = ["Beach", "open_output", "resume", "ResumeError", "OutputPathError", "estimate_memory", "check_resources", "PROCESSES", "Process", "Context", "Variable", "Output", "Stream", "Input", "VARIABLES", "SCHEMA", "ConfigError", "Key",
            "validate_config", "build_schema", "default_config", "schema_markdown", "process_table_markdown",
            "variables_table_markdown", "check_writes", "step_order"]

@@ -179,7 +179,8 @@ def _largest_length(p: dict) -> float:
     return p["length"] * math.exp(min(LOGNORMAL_SIGMAS * p["log_sd"], 700.0))
 
 
-def check_resources(cfg: dict, source: str, *, in_memory: bool = False, available: int | None = None) -> \
+def check_resources(cfg: dict, source: str, *, in_memory: bool = False, available: int | None = None,
+                    processes: dict | None = None) -> \
         MemoryEstimate:
     """Refuse a scene that cannot fit in memory or whose work or numbers are unbounded; returns the estimate.
 
@@ -193,6 +194,8 @@ def check_resources(cfg: dict, source: str, *, in_memory: bool = False, availabl
         The run keeps its records in memory (no output file).
     available : int, optional
         Bytes available (default :func:`available_memory`; None there: not checked).
+    processes : dict, optional
+        The scene's user process classes (name -> class), as for ``Beach``.
 
     Raises
     ------
@@ -221,7 +224,7 @@ def check_resources(cfg: dict, source: str, *, in_memory: bool = False, availabl
                 key = "initial.count" if sec == "initial" else "supply.rate"
             raise ConfigError(source, key, f"pebbles up to {lmax:.3g} mm long: their volume summed over "
                               f"{n:.3g} pebbles overflows float64 (limit {big:.3g} mm^3)")
-    est = estimate_memory(cfg, in_memory=in_memory)
+    est = estimate_memory(cfg, in_memory=in_memory, processes=processes)
     avail = available_memory() if available is None else available
     if avail is not None and est.total > avail:
         keys = est.driving_keys()

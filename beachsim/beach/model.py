@@ -204,7 +204,7 @@ class Beach:
             If the scene needs more memory than is available.
         """
         cfg = self.config
-        check_resources(cfg, self.source, in_memory=out is None)
+        check_resources(cfg, self.source, in_memory=out is None, processes=self.classes)
         if out is None:
             ctx, procs, state = self._build()
             diag = self._diagnostics(procs)
@@ -301,7 +301,7 @@ class Beach:
         cfg = self.config
         paths = OutputPaths.of(out)
         check_target(paths.target)
-        check_resources(cfg, self.source)
+        check_resources(cfg, self.source, processes=self.classes)
         if not paths.checkpoint.is_file():
             src = paths.partial if paths.partial.is_file() else paths.target
             if not src.is_file():

@@ -18,8 +18,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from beachsim.beach.engine.diagnostics import diagnostic_names
-from beachsim.beach.engine.process import Process, check_declarations, check_relations
+from beachsim.beach.engine.diagnostics import diagnostic_names, output_table_markdown
+from beachsim.beach.engine.process import Process, check_declarations, check_relations, process_table_markdown, \
+    variables_table_markdown
 from beachsim.beach.population import check_population, population_keys
 from beachsim.beach.processes import PROCESSES
 from beachsim.config.accuracy import DEFAULT_LEVEL, LEVEL_NAMES, LEVELS, apply_level
@@ -279,11 +280,14 @@ def _check_geolocation(d: dict, source: str) -> None:
                               f"1 %; got {d['length']!r}")
 
 
-def schema_markdown(heading_level: int = 3, *, processes: dict[str, type[Process]] | None = None) -> str:
+def schema_markdown(heading_level: int = 3, *, processes: dict[str, type[Process]] | None = None,
+                    declarations: bool = False) -> str:
     """Render the schema as Markdown: one table per section (top-level keys first).
 
     Columns: key, type, default, unit, allowed, description. With
-    ``processes``, the user's process sections are included.
+    ``processes``, the user's process sections are included. With
+    ``declarations``, also the tables of the processes, the variables they
+    declare and the output variables (what ``beachsim schema`` prints).
     """
     classes = {**PROCESSES, **(processes or {})}
     schema = SCHEMA if not processes else build_schema(classes)
@@ -294,4 +298,9 @@ def schema_markdown(heading_level: int = 3, *, processes: dict[str, type[Process
         if isinstance(sec, dict):
             parts.append(f"{head} [{name}]\n\n{section_doc(name, classes)}\n\n"
                          + keys_table_markdown(sec.items(), f"{name}."))
+    if declarations:
+        cls = list(classes.values())
+        parts += [f"{head} Processes\n\n" + process_table_markdown(cls),
+                  f"{head} Variables\n\n" + variables_table_markdown(cls),
+                  f"{head} Output variables\n\n" + output_table_markdown(cls)]
     return "\n\n".join(parts) + "\n"

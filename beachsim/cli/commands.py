@@ -373,5 +373,6 @@ def cmd_schema(args) -> int:
         changed = update_doc(_open_checked(args.update_doc))
         print(f"{'updated' if changed else 'up to date'}: {args.update_doc}")
         return EXIT_OK
-    sys.stdout.write(schema_markdown(experiment=args.experiment, processes=user_processes(args.process)))
+    sys.stdout.write(schema_markdown(experiment=args.experiment, processes=user_processes(args.process),
+                                     declarations=not args.experiment))
     return EXIT_OK

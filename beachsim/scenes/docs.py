@@ -15,11 +15,15 @@ from beachsim.scenes.files import ScenarioError, scenario_dir
 from beachsim.scenes.load import list_scenes
 
 
-def schema_markdown(*, experiment: bool = False, heading_level: int = 3, processes: dict | None = None) -> str:
-    """The beach-scene schema (from :mod:`beachsim.beach.schema`) or the experiment schema as Markdown."""
+def schema_markdown(*, experiment: bool = False, heading_level: int = 3, processes: dict | None = None,
+                    declarations: bool = False) -> str:
+    """The beach-scene schema (from :mod:`beachsim.beach.schema`) or the experiment schema as Markdown.
+
+    ``declarations``: with the tables of the processes, their variables and the outputs (beach scenes).
+    """
     if experiment:
         return experiment_schema_markdown(heading_level)
-    return beach_markdown(heading_level, processes=processes)
+    return beach_markdown(heading_level, processes=processes, declarations=declarations)
 
 
 def scene_comment(path: str | os.PathLike) -> str:
@@ -59,8 +63,8 @@ DOC_BLOCKS = {
     "experiment_schema": lambda: schema_markdown(experiment=True, heading_level=3),
     "ensemble_schema": lambda: ensemble_schema_markdown(heading_level=3),
     "beach_processes": _beach_processes,
-    "beach_variables": variables_table_markdown,
-    "beach_output": output_table_markdown,
+    "beach_variables": lambda: variables_table_markdown(list(PROCESSES.values())),
+    "beach_output": lambda: output_table_markdown(list(PROCESSES.values())),
 }
 
 

@@ -167,7 +167,8 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
     memory = None
     if kind == "beach":  # bounded work and a memory estimate that fits, before anything runs
         try:
-            memory = check_resources(cfg, f"{src} with --set {' --set '.join(ovs)}" if ovs else src)
+            memory = check_resources(cfg, f"{src} with --set {' --set '.join(ovs)}" if ovs else src,
+                                     processes=processes)
         except ConfigError as e:
             raise ScenarioError(str(e)) from e
     return Scene(name=name, path=path, kind=kind, config=cfg, overrides=ovs, description=desc,

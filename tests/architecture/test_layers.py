@@ -126,3 +126,25 @@ def test_the_checks_can_fail(tmp_path):
     g = module_graph(pkg)
     assert cycles(fold(g, "module")) == [["beachsim.box.flows", "beachsim.config.keys"]]
     assert cycles(fold(g, "package")) == [["beachsim.box", "beachsim.config"]]
+
+
+def test_the_engine_knows_no_physics():
+    """``beach.engine`` imports only itself and the configuration layer: no process, no equation module.
+
+    Every variable, output, stream and link of the physics is declared by its process
+    (``beachsim.beach.engine.variables``), so the engine can stay ignorant of them.
+    """
+    allowed = ("beachsim.beach.engine", "beachsim.config", "beachsim")
+    bad = sorted(f"{a} -> {b}" for a, bs in module_graph().items() if a.startswith("beachsim.beach.engine")
+                 for b in bs if not any(b == p or b.startswith(p + ".") for p in allowed[:2]) and b != allowed[2])
+    assert not bad, f"the engine imports physics: {bad}"
+    # and it names no shipped process's variable (they live in the processes' declarations)
+    words = ("sand_volume", "exported_volume", "supplied_volume", "lithology", "erodibility", "friction")
+    engine = ROOT / "beach" / "engine"
+    for f in engine.glob("*.py"):
+        tree = ast.parse(f.read_text(encoding="utf-8"))
+        docs = {id(n.value) for n in ast.walk(tree) if isinstance(n, ast.Expr)}  # docstrings are prose
+        code = [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)
+                and id(n) not in docs]
+        named = sorted({w for w in words for c in code if w in c})
+        assert not named, f"{f.name} names {named} in its code"

@@ -265,4 +265,4 @@ def test_non_finite_state_is_not_written_silently():
     ctx, procs, state = b._build()
     state.F[3, 0] = np.nan  # a corrupted u3
     with pytest.raises(FloatingPointError, match="non-finite"):
-        Diagnostics(b.config, Grid(b.config)).record(state)
+        b._diagnostics(procs).record(state)

@@ -77,12 +77,13 @@ def test_bad_values_name_key_value_and_range(cfg, key, fragment):
     ({"processes": ["export", "abrasion"]}, "processes"),
     ({"initial": {"x_min": 5.0, "x_max": 4.0}}, "initial.x_max"),
     ({"initial": {"x_max": 100.0}}, "initial.x_max"),
-    ({"supply": {"length_distribution": "loguniform", "min_length": 50.0, "max_length": 20.0}}, "supply.max_length"),
+    ({"processes": ["transport", "supply"],
+      "supply": {"length_distribution": "loguniform", "min_length": 50.0, "max_length": 20.0}}, "supply.max_length"),
     ({"initial": {"shape_distribution": "fixed", "y1": 0.9, "y2": 0.5}}, "initial.y1"),
     ({"transport": {"fine_length": 200.0}}, "transport.coarse_length"),
     ({"transport": {"restoring_rate": 200.0}}, "time.dt"),
-    ({"friction": {"nu_s": 1.0}}, "friction.nu_s"),
-    ({"friction": {"fixed_point": [0.8, 0.5]}}, "friction.fixed_point"),
+    ({"processes": ["abrasion", "friction"], "friction": {"nu_s": 1.0}}, "friction.nu_s"),
+    ({"processes": ["abrasion", "friction"], "friction": {"fixed_point": [0.8, 0.5]}}, "friction.fixed_point"),
     ({"output": {"length_min": 10.0, "length_max": 5.0}}, "output.length_max"),
     ({"domain": {"origin_lon": 1.0}}, "domain.origin_lon"),
     ({"time": {"t_end": 0.001, "dt": 0.01}}, "time.t_end"),
@@ -93,6 +94,17 @@ def test_relations_between_keys(cfg, key):
     with pytest.raises(ConfigError) as e:
         validate_config(cfg)
     assert e.value.key == key
+
+
+@pytest.mark.parametrize("cfg", [
+    {"supply": {"length_distribution": "loguniform", "min_length": 50.0, "max_length": 20.0}},
+    {"friction": {"nu_s": 1.0}},
+])
+def test_constraints_of_a_process_the_scene_does_not_run_are_not_checked(cfg):
+    # a section's keys are still validated one by one; only the process's own cross-key checks are skipped
+    validate_config(cfg)
+    with pytest.raises(ConfigError):
+        validate_config({**cfg, "processes": ["transport", "abrasion", *cfg]})
 
 
 def test_invalid_config_writes_nothing(tmp_path):
@@ -153,5 +165,8 @@ def test_docs_hold_the_generated_tables():
 
     text = (Path(__file__).resolve().parents[2] / "docs" / "beach_model.md").read_text()
     for table in (schema_markdown(heading_level=3), process_table_markdown(list(PROCESSES.values())),
-                  variables_table_markdown(), output_table_markdown()):
+                  variables_table_markdown(list(PROCESSES.values())), output_table_markdown(list(PROCESSES.values()))):
         assert table.strip() in text
+    # the tables name what each shipped process declares (not a list kept by hand)
+    for name in ("sand_volume", "exported_sand_volume", "lithology_count", "supplied_count"):
+        assert f"`{name}`" in text, name

@@ -7,18 +7,25 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from beachsim.beach.engine import cf
-from beachsim.beach.engine.diagnostics import META, SNAPSHOT_META
+from beachsim.beach.declarations import scene_registry
+from beachsim.beach.engine.diagnostics import ENGINE_SNAPSHOTS
+from beachsim.beach.processes import PROCESSES
+from beachsim.beach.schema import validate_config
 
 
 def test_every_output_variable_has_cf_metadata():
-    # new diagnostics (a table entry) get valid attributes only if they declare these
-    for name, (dims, dtype, attrs, _) in META.items():
-        assert dims[0] == "time", name
-        assert attrs.get("long_name") and "units" in attrs, name
-        assert "axis" not in attrs and "positive" not in attrs, name
-        assert np.dtype(dtype).kind in "fi", name
-    for name, (dtype, attrs) in SNAPSHOT_META.items():
-        assert attrs.get("long_name") and "units" in attrs, name
+    # every declared output of every shipped process (all of them in one scene) gets valid attributes
+    cfg = validate_config({"processes": ["transport", "abrasion", "friction", "supply", "export", "lithology",
+                                         "sand"]})
+    reg = scene_registry(cfg, PROCESSES)
+    assert {"lithology_count", "exported_sand_volume", "sand_volume", "total_sand_volume"} <= set(reg.outputs)
+    for name, o in reg.outputs.items():
+        assert o.file_dims[0] == "time", name
+        assert o.attrs.get("long_name") and "units" in o.attrs, name
+        assert "axis" not in o.attrs and "positive" not in o.attrs, name
+        assert np.dtype(o.dtype).kind in "fi", name
+    for o in ENGINE_SNAPSHOTS + tuple(reg.snapshots.values()):
+        assert o.attrs.get("long_name") and "units" in o.attrs, o.name
 
 
 @settings(max_examples=50, deadline=None)

@@ -129,11 +129,17 @@ def test_resume_with_nothing_to_resume(tmp_path):
 def test_every_state_array_and_user_stream_is_saved(tmp_path):
     """A new per-pebble array or a user process's stream is covered without changing the checkpoint code."""
     from beachsim.beach.engine.process import Context, make_rngs
+    from beachsim.beach.engine.variables import Registry, Stream, Variable
 
-    st = PebbleState(3, 32)
+    reg = Registry(columns={"age": Variable("age", "pebble", "1", "a declared column", dtype="i2")},
+                   cells={"mud": Variable("mud", "cell", "mm3", "a declared cell variable")})
+    streams = [Stream("transport", key=3, parallel=True)]
+    st = PebbleState(3, 32, registry=reg)
     st.append(np.ones(4), np.ones(4), np.ones(4) * 2, np.ones(4) * 3, 0.0, np.zeros(4, dtype=np.int32))
     st.lithology = np.arange(32, dtype=np.int16)  # an array a later issue adds
-    ctx = Context(length=1.0, n_cells=3, dx=1 / 3, rngs=make_rngs(1), names=(), seed=1)
+    st.columns["age"][:4] = [5, 6, 7, 8]
+    st.cells["mud"][:] = [0.5, 1.5, 2.5]
+    ctx = Context(length=1.0, n_cells=3, dx=1 / 3, rngs=make_rngs(1, streams), names=(), seed=1)
     ctx.rng("wind").random(3)
 
     class Drv:
@@ -146,10 +152,12 @@ def test_every_state_array_and_user_stream_is_saved(tmp_path):
     p = tmp_path / "c.checkpoint.npz"
     ck_mod.save(p, arrays, meta)
     back = ck_mod.Checkpoint(p)
-    st2 = PebbleState(3, 16)
-    ctx2 = Context(length=1.0, n_cells=3, dx=1 / 3, rngs=make_rngs(99), names=(), seed=99)
+    st2 = PebbleState(3, 16, registry=reg)
+    ctx2 = Context(length=1.0, n_cells=3, dx=1 / 3, rngs=make_rngs(99, streams), names=(), seed=99)
     back.restore(st2, ctx2, {})
     assert np.array_equal(st2.lithology, st.lithology) and st2.lithology.dtype == np.int16
+    assert np.array_equal(st2.columns["age"], st.columns["age"]) and st2.columns["age"].dtype == np.int16
+    assert np.array_equal(st2.cells["mud"], st.cells["mud"])
     assert st2.n == 4 and np.array_equal(st2.F, st.F) and st2.totals == st.totals
     assert ctx2.rng("wind").random() == ctx.rng("wind").random()
     for a, b in zip(ctx2.rngs["transport"], ctx.rngs["transport"]):
@@ -256,7 +264,7 @@ def test_forced_resume_uses_the_new_coefficients_and_keeps_the_counters(tmp_path
     fresh = Beach(other)
     fresh.run(tmp_path / "fresh.nc", stop=lambda: True)
     got, want = b._driver.processes["abrasion"], fresh._driver.processes["abrasion"]
-    assert (got.nu_s, got.nu_r) == (want.nu_s, want.nu_r) != (0.0, 0.0)
+    assert got.inputs["friction"] == want.inputs["friction"] and want.inputs["friction"][1:] != (0.0, 0.0)
     assert ds.attrs["abrasion_pairs"] > Beach(cfg).run(tmp_path / "short.nc", stop=_stop_after(17)).attrs[
         "abrasion_pairs"]
 

@@ -5,6 +5,7 @@ import pytest
 
 from beachsim.beach.engine.dispatch import Streams, stream_tuple, streams
 from beachsim.beach.engine.process import N_STREAMS, Context, make_rngs
+from beachsim.beach.processes import Abrasion, Transport
 
 
 @numba.njit(cache=True)
@@ -37,7 +38,7 @@ def test_packed_streams_draw_the_same_numbers_and_advance_the_same_generators():
 def test_stream_tuple_in_python_and_context_packs_once():
     gens = tuple(np.random.default_rng(s) for s in range(3))
     assert stream_tuple(gens) is gens and stream_tuple(streams(gens)) == gens
-    ctx = Context(length=1.0, n_cells=1, dx=1.0, rngs=make_rngs(3), names=())
+    ctx = Context(length=1.0, n_cells=1, dx=1.0, rngs=make_rngs(3, Abrasion.streams), names=())
     p = ctx.streams("pairing")
     assert ctx.streams("pairing") is p and p.gens == ctx.rngs["pairing"]
     ctx.rngs["pairing"] = tuple(np.random.default_rng(s) for s in range(N_STREAMS))  # replaced: packed anew
@@ -47,6 +48,6 @@ def test_stream_tuple_in_python_and_context_packs_once():
 @pytest.mark.parametrize("n", [1, 7])
 def test_kernels_take_both_forms(n):
     x, y = np.zeros((N_STREAMS, n)), np.zeros((N_STREAMS, n))
-    _draws(make_rngs(11)["transport"], n, x)
-    _draws(streams(make_rngs(11)["transport"]), n, y)
+    _draws(make_rngs(11, Transport.streams)["transport"], n, x)
+    _draws(streams(make_rngs(11, Transport.streams)["transport"]), n, y)
     assert np.array_equal(x, y)

@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from beachsim.beach import Beach, ConfigError, check_writes
-from beachsim.beach.lithology import draw_lithologies, pair_rate_factors
+from beachsim.beach.processes.erodibility import pair_rate_factors
+from beachsim.beach.processes.lithology import draw_lithologies
 from beachsim.box.unified import pair_step_substepped
 
 MAX_REL, MAX_SUB = 0.05, 1000  # the abrasion defaults
@@ -86,7 +87,7 @@ def test_pair_rule_scales_each_pebble_by_its_erodibility_over_its_partners():
         cfg["output"] = {"snapshot_times": [0.0, 0.02]}
         b = Beach(cfg)
         ds = b.run()
-        lith = b.state.lith[b.state.slot[:2]]
+        lith = b.state.columns["lithology"][b.state.slot[:2]]
         if sorted(lith) == [0, 1]:
             break
     got = {int(li): (u1, u2, u3) for li, u1, u2, u3 in zip(

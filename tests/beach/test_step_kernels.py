@@ -7,6 +7,7 @@ import pytest
 
 from beachsim.beach.engine.prefetch import prefetch
 from beachsim.beach.engine.process import make_rngs
+from beachsim.beach.processes import Transport
 from beachsim.beach.engine.state import ACTIVE, SAND
 from beachsim.beach.processes.abrasion import record_buffer, records_by_cell
 from beachsim.beach.processes.transport import law_parameters, random_walk_step
@@ -58,14 +59,14 @@ def test_transport_reuses_a_log_only_for_the_same_size(seed):
     F, _, status, cell = _population(n, 10, seed)
     status[:] = ACTIVE
     memo = (np.zeros(n), np.full(n, np.nan))
-    _walk(F.copy(), status, cell.copy(), make_rngs(seed)["transport"], memo)  # fills the memo
+    _walk(F.copy(), status, cell.copy(), make_rngs(seed, Transport.streams)["transport"], memo)  # fills the memo
     G = F.copy()
     rng = np.random.default_rng(seed)
     G[:, :] = G[:, rng.permutation(n)]  # other pebbles at the positions (as after a re-sort)
     G[3, ::3] *= 0.999  # and some sizes changed (as by abrasion or a user process)
     a, b = G.copy(), G.copy()
-    _walk(a, status, cell.copy(), make_rngs(seed + 100)["transport"], memo)
-    _walk(b, status, cell.copy(), make_rngs(seed + 100)["transport"], (np.zeros(n), np.full(n, np.nan)))
+    _walk(a, status, cell.copy(), make_rngs(seed + 100, Transport.streams)["transport"], memo)
+    _walk(b, status, cell.copy(), make_rngs(seed + 100, Transport.streams)["transport"], (np.zeros(n), np.full(n, np.nan)))
     np.testing.assert_array_equal(a, b)
     # the memo now holds each position's size and its log
     np.testing.assert_array_equal(memo[1], G[3])

@@ -104,3 +104,22 @@ def test_pde_file_passes(suite, tmp_path):
     (nc,) = tmp_path.glob("*.nc")
     assert _failures(suite, nc) == []
     assert list(open_output(nc).model.values) == ["pde", "box"]
+
+
+def test_user_process_file_passes(suite, tmp_path):
+    # a user's declared per-pebble variable, per-cell output and total (tests/beach/user_process_tagger.py)
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "beach"))
+    from user_process_tagger import Tagger
+
+    from beachsim.beach import Beach
+
+    out = tmp_path / "tag.nc"
+    Beach({"processes": ["transport", "abrasion", "tagger"], "initial": {"count": 200},
+           "time": {"dt": 0.01, "t_end": 0.04}, "output": {"snapshot_times": [0.0, 0.02]}},
+          processes={"tagger": Tagger}).run(out)
+    with netCDF4.Dataset(out) as nc:
+        assert {"mean_paint", "painted", "pebble_paint"} <= set(nc.variables)
+    assert _failures(suite, out) == []
