@@ -46,11 +46,7 @@ def _built(cfg):
     from beachsim.beach import Beach
 
     b = Beach(cfg)
-    ctx, procs, state = b._build()
-    for p in procs.values():
-        if p.operator == "modifier":
-            p.modify(procs["abrasion"])
-    return ctx, procs, state
+    return b._build()  # the processes linked as in a run (friction's law set on abrasion)
 
 
 # ---------------------------------------------------------------- numba: the model against the yardstick
@@ -75,7 +71,7 @@ def _model_and_yardstick(n):
     A = step_order([p for p in procs.values() if p.operator == "abrasion"])
     ab, tr = procs["abrasion"], procs["transport"]
     tp = (tr.params["restoring_rate"], tr.p[1], tr.p[2], ctx.length, tr.p[4], tr.params["diffusivity"],
-          ab.params["sand_threshold"])
+          ab.sand_threshold)
     ys = Yardstick(state.F[:4, :state.n], ctx.n_cells, tp, None)
     return cfg, ctx, T, A, ab, state, ys
 
@@ -253,18 +249,21 @@ def _time_python(n, friction, steps=2):
     counts = np.zeros((8, ctx.n_cells), dtype=np.int64)
     records = record_buffer(None, state.capacity, state.F.shape[0])
     ln_memo, u3_memo = np.zeros(state.capacity), np.full(state.capacity, np.nan)
+    law, nu_s, nu_r = A.inputs["friction"]
+    reflect = T.reflect_offshore
+    no_lith, no_erod = np.zeros(0, dtype=np.int8), np.zeros(0)  # one rock
     t_tr = t_ab = 0.0
     for _ in range(steps):
         t0 = time.perf_counter()
         tk(state.F, state.status, state.cell, state.n, ctx.rngs["transport"], T.law, T.p,
-           T.params["diffusivity"], dt, ctx.length, ctx.n_cells, T.reflect_offshore, ln_memo, u3_memo)
+           T.params["diffusivity"], dt, ctx.length, ctx.n_cells, reflect, ln_memo, u3_memo)
         t1 = time.perf_counter()
         state.n = bk(state.F, state.slot, state.status, state.cell, state.n, ctx.n_cells, A.start, counts,
                      records)
         ak(records, idx, A.start, ctx.n_cells, ctx.rngs["pairing"], state.F, state.slot, state.status,
-           state.cell, p["rate"] * dt, A.nu_s, A.nu_r, A.law, A.scheme, p["max_rel_change"],
-           p["max_substeps"], p["sand_threshold"], False, state.sand_volume, A.stats, state.lith,
-           A.erodibility, A.lone)
+           state.cell, p["rate"] * dt, nu_s, nu_r, law, A.scheme, p["max_rel_change"],
+           p["max_substeps"], A.sand_threshold, False, state.cells["sand_volume"], A.stats, no_lith, no_erod,
+           A.lone)
         t2 = time.perf_counter()
         t_tr += t1 - t0
         t_ab += t2 - t1
@@ -316,7 +315,7 @@ def _time_numpy(n, friction, steps=3):
     t_tr = t_ab = 0.0
     n_steps = 0
     for _ in range(steps):
-        F = F[:, F[1] >= A.params["sand_threshold"]]  # pebbles ground to sand leave
+        F = F[:, F[1] >= A.sand_threshold]  # pebbles ground to sand leave
         x, u1, u2, u3 = F[0], F[1], F[2], F[3]
         n_steps += x.size
         t0 = time.perf_counter()
@@ -333,7 +332,7 @@ def _time_numpy(n, friction, steps=3):
         lead = np.flatnonzero((rank % 2 == 0) & (rank + 1 < size[c]))
         i, j = order[lead], order[lead + 1]
         v_before = volume(u1[i], u2[i], u3[i]) + volume(u1[j], u2[j], u3[j])
-        r = step(u1[i], u2[i], u3[i], u1[j], u2[j], u3[j], A.params["rate"] * dt, A.nu_s, A.nu_r, A.law, 0)
+        r = step(u1[i], u2[i], u3[i], u1[j], u2[j], u3[j], A.params["rate"] * dt, *A.inputs["friction"][1:], A.inputs["friction"][0], 0)
         u1[i], u2[i], u3[i], u1[j], u2[j], u3[j] = r
         np.add.at(sand, c[lead], v_before - volume(u1[i], u2[i], u3[i]) - volume(u1[j], u2[j], u3[j]))
         t2 = time.perf_counter()

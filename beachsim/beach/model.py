@@ -115,7 +115,7 @@ class Beach:
         extra = sum(self.classes[n].added_pebbles(cfg, 20 * cfg["time"]["dt"]) for n in cfg["processes"])
         state = PebbleState(ctx.n_cells, capacity=int(1.25 * ini["count"] + extra) + 16, registry=self.registry)
         state.totals["initial_volume"] = add_population(
-            state, ctx.rngs["initial"], ini["count"], ini, cfg["abrasion"]["sand_threshold"], ctx, 0.0, "initial")
+            state, ctx.rngs["initial"], ini["count"], ini, cfg["pebbles"]["sand_threshold"], ctx, 0.0, "initial")
         for p in procs.values():  # per-pebble variables of the initial pebbles owned by a process
             p.prepare(state)
         return ctx, procs, state

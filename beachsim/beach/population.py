@@ -110,7 +110,7 @@ def sample_population(rng: np.random.Generator, k: int, p: dict, sand_threshold:
         todo = todo[~ok]
     if todo.size:
         raise ValueError(f"{section}: fewer than 1 in {_MAX_ROUNDS} drawn pebbles has 0 < y1 <= y2 <= 1 and a "
-                         f"smallest half-axis >= abrasion.sand_threshold = {sand_threshold} mm; check "
+                         f"smallest half-axis >= pebbles.sand_threshold = {sand_threshold} mm; check "
                          f"{section}.length, log_sd, y1, y2, shape_sd")
     x_max = domain_length if p["x_max"] is None else p["x_max"]
     x = rng.uniform(p["x_min"], x_max, k)
@@ -125,7 +125,7 @@ def _csv_rows(path: str, mtime: float, sand_threshold: float):
     keep = s.short / 2.0 >= sand_threshold
     if not keep.any():
         raise ObservationError(f"{path}: every pebble has a smallest half-axis short/2 below "
-                               f"abrasion.sand_threshold = {sand_threshold} mm")
+                               f"pebbles.sand_threshold = {sand_threshold} mm")
     return s.short[keep] / 2, s.intermediate[keep] / 2, s.long[keep] / 2, s.x[keep], s.has_x
 
 
@@ -166,7 +166,7 @@ def check_population(c: dict, sec: str, source: str, x_max_default: float) -> No
     L = c["domain"]["length"]
     if p["from_csv"] is not None:
         try:
-            *_, xs, has_x = _read_csv(p["from_csv"], c["abrasion"]["sand_threshold"])
+            *_, xs, has_x = _read_csv(p["from_csv"], c["pebbles"]["sand_threshold"])
         except ObservationError as e:
             raise ConfigError(source, f"{sec}.from_csv", str(e)) from None
         if has_x and sec == "initial" and xs.max() > L:
@@ -182,8 +182,8 @@ def check_population(c: dict, sec: str, source: str, x_max_default: float) -> No
     if p["shape_distribution"] != "triangle" and p["y1"] > p["y2"]:
         raise ConfigError(source, f"{sec}.y1", f"must be <= {sec}.y2 = {p['y2']!r} (box ratios u1/u3 <= "
                           f"u2/u3); got {p['y1']!r}")
-    thr = c["abrasion"]["sand_threshold"]
+    thr = c["pebbles"]["sand_threshold"]
     if p["length_distribution"] == "fixed" and p["shape_distribution"] == "fixed" \
             and p["length"] / 2 * p["y1"] < thr:
         raise ConfigError(source, f"{sec}.length", f"gives a smallest half-axis length/2 * y1 = "
-                          f"{p['length'] / 2 * p['y1']!r} mm below abrasion.sand_threshold = {thr!r}")
+                          f"{p['length'] / 2 * p['y1']!r} mm below pebbles.sand_threshold = {thr!r}")

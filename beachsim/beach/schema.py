@@ -49,6 +49,12 @@ BASE_SCHEMA: dict[str, Any] = {
     "processes": Key("str_list", ["transport", "abrasion"], "-",
                      "the processes this scene runs (only these run; order is fixed by the driver)",
                      choices=PROCESS_NAMES),
+    "pebbles": {
+        "sand_threshold": Key("float", 1.0, "mm", "a pebble whose smallest half-axis falls below this is sand "
+                              "(1 mm: the 2 mm sand/granule boundary): initial and supplied pebbles are drawn "
+                              "above it, abrasion grinds pebbles below it to sand (was abrasion.sand_threshold)",
+                              lo=0.0, lo_open=True),
+    },
     "domain": {
         "length": Key("float", 30.0, "m", "cross-shore length L; x = 0 seaward edge, x = L berm crest",
                       lo=1e-6),
@@ -100,6 +106,7 @@ BASE_SCHEMA: dict[str, Any] = {
 }
 
 _SECTION_DOCS = {
+    "pebbles": "What every pebble of the scene shares, whichever process made or moves it.",
     "domain": "The cross-shore transect.",
     "initial": "The pebbles at t = 0 (x_max None: the domain length). Lengths below twice the sand "
                "threshold over y1 are redrawn (the distributions are truncated at the sand threshold).",
@@ -195,12 +202,47 @@ def validate_config(cfg: dict, source: str = "<config>", *, processes: dict[str,
         schema["accuracy"].check(cfg["accuracy"], "accuracy", source)
         cfg = apply_level(cfg, "beach", time_step=lambda level, raw: beach_time_step(level, raw, schema, classes),
                           source=source)
+    cfg = _moved_keys(cfg, source)
     out = validate_sections(cfg, schema, source)
     check_relations(out["processes"], classes, source)
     _check_base(out, source)
     for name in out["processes"]:  # the constraints of the processes the scene runs, and only those
         classes[name].check_config(out, source)
     return out
+
+
+#: keys that moved to another section: old dotted key -> new (the old one is still read, with a warning)
+MOVED_KEYS = {"abrasion.sand_threshold": "pebbles.sand_threshold"}
+
+
+def _moved_keys(cfg: dict, source: str) -> dict:
+    """A copy of a raw scene with each key of :data:`MOVED_KEYS` put in its new place (DeprecationWarning).
+
+    Raises
+    ------
+    ConfigError
+        Both the old and the new key are given with different values.
+    """
+    import warnings
+
+    out = None
+    for old, new in MOVED_KEYS.items():
+        (os_, ok), (ns, nk) = old.split("."), new.split(".")
+        sec = cfg.get(os_)
+        if not (isinstance(sec, dict) and ok in sec):
+            continue
+        out = out or {k: (dict(v) if isinstance(v, dict) else v) for k, v in cfg.items()}
+        value = out[os_].pop(ok)
+        target = out.setdefault(ns, {})
+        if not isinstance(target, dict):
+            continue  # validation names the malformed section
+        if nk in target and target[nk] != value:
+            raise ConfigError(source, old, f"moved to {new}, which the scene also gives: {value!r} there, "
+                              f"{target[nk]!r} here; give {new} only")
+        target[nk] = value
+        warnings.warn(f"{source}: {old} is now {new} (a property of the pebbles); the old key is read for now",
+                      DeprecationWarning, stacklevel=3)
+    return cfg if out is None else out
 
 
 def beach_time_step(level: str | None, scene: dict, schema: dict | None = None, classes=None) -> float:

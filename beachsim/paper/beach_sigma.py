@@ -52,7 +52,7 @@ def sigma_scene(sort: bool, seed: int, *, n: int = 2000, t_end: float = 8.0, res
             "transport": {"law": "null_point", "restoring_rate": restoring_rate,
                           "diffusivity": restoring_rate * LENGTH ** 2 / segregation_number,
                           "fine_length": 0.01, "coarse_length": 200.0, "shape_drift": shape_drift},
-            "abrasion": {"sand_threshold": 1e-3},
+            "pebbles": {"sand_threshold": 1e-3},
             "friction": {"law": "friction10", "fixed_point": list(TARGET)},
             "time": {"dt": 0.005, "t_end": t_end, "output_every": 10**6, "splitting": "strang"},
             "output": {"snapshot_times": [float(t) for t in np.arange(0.0, t_end + 1e-9, 0.02)],

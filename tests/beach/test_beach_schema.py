@@ -170,3 +170,14 @@ def test_docs_hold_the_generated_tables():
     # the tables name what each shipped process declares (not a list kept by hand)
     for name in ("sand_volume", "exported_sand_volume", "lithology_count", "supplied_count"):
         assert f"`{name}`" in text, name
+
+
+def test_the_sand_threshold_is_a_property_of_the_pebbles():
+    new = validate_config({"pebbles": {"sand_threshold": 2.5}})
+    assert new["pebbles"]["sand_threshold"] == 2.5 and "sand_threshold" not in new["abrasion"]
+    with pytest.warns(DeprecationWarning, match="abrasion.sand_threshold is now pebbles.sand_threshold"):
+        old = validate_config({"abrasion": {"sand_threshold": 2.5}})
+    assert old == new
+    with pytest.raises(ConfigError) as e:
+        validate_config({"abrasion": {"sand_threshold": 2.5}, "pebbles": {"sand_threshold": 1.0}})
+    assert e.value.key == "abrasion.sand_threshold" and "give pebbles.sand_threshold only" in str(e.value)

@@ -30,7 +30,7 @@ def _sane(ds, p, cfg):
     assert np.isfinite(u).all() and np.isfinite(p["x"]).all()
     assert (u[:, 0] > 0).all()
     assert (u[:, 0] <= u[:, 1]).all() and (u[:, 1] <= u[:, 2]).all()
-    assert (u[:, 0] >= cfg["abrasion"]["sand_threshold"]).all()  # smaller ones are sand
+    assert (u[:, 0] >= cfg["pebbles"]["sand_threshold"]).all()  # smaller ones are sand
     L = cfg["domain"]["length"]
     assert ((p["x"] >= 0) & (p["x"] <= L)).all()
     # cell statistics: finite exactly where the cell holds pebbles; totals always finite
@@ -144,7 +144,7 @@ def test_populations_of_0_and_1(count):
 def _two_in_one_cell(dt, scheme, t_end=0.5):
     cfg = {"processes": ["abrasion", "friction"], "seed": 5, "domain": {"n_cells": 1},
            "initial": {"count": 2, "length": 20.0, "shape_sd": 0.1},
-           "abrasion": {"scheme": scheme, "sand_threshold": 1e-3, "max_rel_change": 0.5},
+           "abrasion": {"scheme": scheme, "max_rel_change": 0.5}, "pebbles": {"sand_threshold": 1e-3},
            "time": {"dt": dt, "t_end": t_end}, "output": {"snapshot_times": [0.0]}}
     ds, p, c = _run(cfg)
     _sane(ds, p, c)
@@ -177,7 +177,7 @@ def _coupled(dt, splitting, scheme):
            "initial": {"count": 2, "length_distribution": "fixed", "length": 80.0, "shape_distribution": "fixed",
                        "y1": 0.4, "y2": 0.7, "x_min": 5.0, "x_max": 5.0 + 1e-9},
            "transport": {"diffusivity": 0.0, "restoring_rate": 5.0},
-           "abrasion": {"scheme": scheme, "sand_threshold": 0.01, "rate": 2.0},
+           "abrasion": {"scheme": scheme, "rate": 2.0}, "pebbles": {"sand_threshold": 0.01},
            "time": {"dt": dt, "t_end": 1.0, "splitting": splitting}}
     ds, p, c = _run(cfg)
     _sane(ds, p, c)

@@ -25,7 +25,7 @@ def _scene(processes=PROCS, forcing=None, **extra):
            "initial": {"count": 400, "length": 40.0, "log_sd": 0.4},
            "transport": {"law": "null_point", "diffusivity": 0.5, "restoring_rate": 5.0, "fine_length": 20.0,
                          "coarse_length": 80.0},
-           "abrasion": {"sand_threshold": 2.0}, "sand": {"diffusivity": 2.0, "drift_speed": 5.0},
+           "pebbles": {"sand_threshold": 2.0}, "sand": {"diffusivity": 2.0, "drift_speed": 5.0},
            "time": {"dt": DT, "t_end": T_END, "output_every": 1, "splitting": "strang"},
            "output": {"snapshot_times": [0.0, T_END / 2, T_END]}}
     if forcing is not None:

@@ -60,7 +60,7 @@ def test_equal_erodibilities_reproduce_the_one_rock_run_bit_for_bit():
     base = {"seed": 5, "processes": ["transport", "abrasion", "friction", "supply", "export"],
             "domain": {"length": 6.0, "n_cells": 6}, "initial": {"count": 900},
             "transport": {"law": "null_point", "restoring_rate": 5.0, "diffusivity": 0.5},
-            "supply": {"rate": 300.0}, "abrasion": {"scheme": "rk4", "sand_threshold": 2.0},
+            "supply": {"rate": 300.0}, "abrasion": {"scheme": "rk4"}, "pebbles": {"sand_threshold": 2.0},
             "time": {"dt": 0.01, "t_end": 0.3, "output_every": 5},
             "output": {"snapshot_times": [0.0, 0.3]}}
     one = Beach(base).run()
@@ -168,7 +168,7 @@ def test_invariants_with_lithologies(seed, erod, scheme, lone):
     cfg = {"seed": seed, "processes": ["transport", "abrasion", "friction", "supply", "export", "lithology"],
            "domain": {"length": 3.0, "n_cells": 3}, "initial": {"count": 120},
            "transport": {"law": "uniform_drift", "diffusivity": 0.5, "drift_speed": 1.0, "pivot_length": 60.0},
-           "supply": {"rate": 200.0}, "abrasion": {"scheme": scheme, "sand_threshold": 2.0, "lone_abrader": lone},
+           "supply": {"rate": 200.0}, "abrasion": {"scheme": scheme, "lone_abrader": lone}, "pebbles": {"sand_threshold": 2.0},
            "lithology": {"names": [f"r{i}" for i in range(k)], "erodibility": erod, "density": [2650.0] * k,
                          "initial_fractions": [1.0 / k] * k},
            "time": {"dt": 0.02, "t_end": 0.4, "output_every": 5},
@@ -190,9 +190,11 @@ def test_invariants_with_lithologies(seed, erod, scheme, lone):
 
 
 # ---------------------------------------------------------------------------- lone pebbles
-def _lone_scene(n, lone, **kw):
+def _lone_scene(n, lone, sand_threshold=None):
     cfg = _cell_scene(n, seed=3, erod=[1.0], fractions=[1.0], steps=1, dt=0.05, processes=("abrasion",))
-    cfg["abrasion"] = {"lone_abrader": lone, **kw}
+    cfg["abrasion"] = {"lone_abrader": lone}
+    if sand_threshold is not None:
+        cfg["pebbles"] = {"sand_threshold": sand_threshold}
     cfg["output"] = {"snapshot_times": [0.0, 0.05]}
     return cfg
 

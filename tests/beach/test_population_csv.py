@@ -55,7 +55,7 @@ def test_supply_from_csv_uses_the_supply_positions(tmp_path):
 @pytest.mark.parametrize("rows, needle", [
     ([(60.0, 70.0, 20.0, 1.0)], "row 2: axes must satisfy"),
     ([(60.0, 40.0, 20.0, 50.0)], "beyond domain.length"),
-    ([(2.0, 1.5, 1.0, 1.0)], "below abrasion.sand_threshold"),
+    ([(2.0, 1.5, 1.0, 1.0)], "below pebbles.sand_threshold"),
 ])
 def test_bad_csv_is_a_scene_error_naming_the_key(tmp_path, rows, needle):
     with pytest.raises(ConfigError) as e:

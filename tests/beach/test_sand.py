@@ -78,7 +78,7 @@ def _scene(processes, splitting, **extra):
     cfg = {"seed": 4, "processes": list(processes), "domain": {"length": 5.0, "n_cells": 5},
            "initial": {"count": 300, "length": 40.0, "log_sd": 0.4},
            "transport": {"law": "uniform_drift", "diffusivity": 0.5, "drift_speed": 2.0, "pivot_length": 60.0},
-           "supply": {"rate": 500.0}, "abrasion": {"sand_threshold": 2.0},
+           "supply": {"rate": 500.0}, "pebbles": {"sand_threshold": 2.0},
            "sand": {"diffusivity": 5.0, "drift_speed": 40.0},
            "time": {"dt": 0.01, "t_end": 0.2, "output_every": 4, "splitting": splitting}}
     cfg.update(extra)

@@ -14,7 +14,7 @@ def _one_cell(seed, n, steps, dt):
     cfg = {"seed": seed, "processes": ["abrasion", "friction"], "domain": {"length": 1.0, "n_cells": 1},
            "initial": {"count": n, "length_distribution": "lognormal", "length": 40.0, "log_sd": 0.3,
                        "shape_distribution": "normal", "y1": 0.5, "y2": 0.75, "shape_sd": 0.08},
-           "abrasion": {"sand_threshold": 1e-3, "max_rel_change": 0.1},
+           "pebbles": {"sand_threshold": 1e-3}, "abrasion": {"max_rel_change": 0.1},
            "friction": {"fixed_point": list(TARGET)},
            "time": {"dt": dt, "t_end": steps * dt, "output_every": steps},
            "output": {"snapshot_times": [0.0, steps * dt]}}

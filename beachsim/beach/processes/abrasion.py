@@ -319,8 +319,6 @@ class Abrasion(Process):
                               lo=0.0, hi=0.5, lo_open=True),
         "max_substeps": Key("int", 1000, "1", "sub-steps allowed per pair and step before failing",
                             lo=1, hi=10**7),
-        "sand_threshold": Key("float", 1.0, "mm", "a pebble whose smallest half-axis falls below this is sand "
-                              "(1 mm: the 2 mm sand/granule boundary)", lo=0.0, lo_open=True),
         "lone_abrader": Key("str", "none", "-", "what abrades an unpaired pebble (alone in its cell, or the odd "
                             "one out): none (it sits the step out) or twin (a virtual copy of itself: the paper's "
                             "self-dual flow; docs/beach_model.md)", choices=LONE_ABRADERS),
@@ -364,6 +362,7 @@ class Abrasion(Process):
         self.pairs = 0
         self.substeps = 0
         self.lone = self.params["lone_abrader"] == "twin"
+        self.sand_threshold = float(cfg["pebbles"]["sand_threshold"])  # a property of the pebbles, not of abrasion
         # no lithologies: every pair takes the unscaled step (the kernel never reads the column)
         self._one_rock = np.zeros(0)
         self._no_column = np.zeros(0, dtype=np.int8)
@@ -394,7 +393,7 @@ class Abrasion(Process):
         p = self.params
         pair_and_abrade(self._records, self._idx, self.start, nc, self.ctx.streams("pairing"), state.F, state.slot,
                         state.status, state.cell, p["rate"] * dt, nu_s, nu_r, law, self.scheme,
-                        p["max_rel_change"], p["max_substeps"], p["sand_threshold"], self.track_tau,
+                        p["max_rel_change"], p["max_substeps"], self.sand_threshold, self.track_tau,
                         state.cells["sand_volume"], self.stats, lith, erod, self.lone)
         tot = column_totals(self.stats)
         state.totals["sand_count"] += float(tot[ST_SAND])

@@ -37,7 +37,7 @@ class Supply(Process):
         self.p = dict(self.params)
         if self.p["x_max"] is None:  # the seaward cell (the schema checked x_min < dx)
             self.p["x_max"] = ctx.dx
-        self.sand = cfg["abrasion"]["sand_threshold"]
+        self.sand = cfg["pebbles"]["sand_threshold"]
 
     @classmethod
     def added_pebbles(cls, cfg: dict, duration: float) -> float:
