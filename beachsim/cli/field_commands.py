@@ -65,7 +65,7 @@ def _read_observed(path: str):
 def cmd_calibrate(args) -> int:
     """Fit scene keys to field observations (issue 15)."""
     sc = load_scene(args.scene, args.set or [])  # --seed is the members' root, not the scene's seed
-    if sc.kind != "beach":
+    if not sc.scene_kind.ensembles:  # calibration runs ensemble members
         raise InvalidInput(f"{sc.name}: calibrate needs a beach scene; this is a {sc.kind!r} experiment scene")
     obs = _read_observed(args.observed)
     out = Path(args.out) if args.out else Path("outputs") / f"calibrate_{sc.name}"

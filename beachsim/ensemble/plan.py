@@ -125,7 +125,7 @@ def plan_ensemble(scene, *, members: int | None = None, sweep=None, overrides: I
         overrides = list(overrides)
         sc = load_scene(scene, overrides, processes=processes)
         base = scene
-    if sc.kind != "beach":
+    if not sc.scene_kind.ensembles:
         raise ScenarioError(f"{sc.path or sc.name}: ensembles run beach scenes; this is a {sc.kind} experiment "
                             "scene")
     src = str(sc.path or sc.name)

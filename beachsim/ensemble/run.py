@@ -220,7 +220,7 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     packed, packed_hooks = pack_processes(dict(procs or {})), pack_processes(tuple(hooks))
     for n, (ovs, seed) in enumerate(members):
         sc = load_scene(base, common + list(ovs), seed=int(seed), processes=procs)
-        if sc.kind != "beach":
+        if not sc.scene_kind.ensembles:
             raise ValueError(f"{sc.path or sc.name}: evaluate runs beach scenes; this is a {sc.kind} scene")
         tasks.append(MemberTask(case=0, member=n, config=sc.config, source=str(sc.path or sc.name),
                                 processes=packed, hooks=packed_hooks))

@@ -10,7 +10,7 @@ one :class:`beachsim.config.keys.Key` checker. Errors are
 :class:`ScenarioError` naming the file (and line), the key, the value and
 the allowed range. Nothing is run or written before a scene validates.
 
-Modules: ``files``, ``overrides``, ``load``, ``experiment_schema``, ``ensemble_schema``
+Modules: ``files``, ``overrides``, ``load``, ``kinds`` (the scene kinds), ``experiment_schema``, ``ensemble_schema``
 (the ``[ensemble]`` section),
 ``attrs`` (configuration stored in output files), ``measure`` (accuracy
 measurements of beach runs), ``docs`` (generated documentation).
@@ -26,10 +26,12 @@ from beachsim.scenes.experiment_schema import (
 from beachsim.scenes.files import (
     SCENARIO_DIR, ScenarioError, describe, key_line, read_toml, resolve_scene, scenario_dir, shipped_scenes,
 )
+from beachsim.scenes.kinds import SCENE_KINDS, BeachScene, ExperimentScene, SceneKind, kind_for, register_kind
 from beachsim.scenes.load import Scene, apply_to_scene, list_scenes, load_scene, scene_kind
 from beachsim.scenes.overrides import apply_override, parse_override
 
-__all__ = ["Scene", "ScenarioError", "load_scene", "list_scenes", "scene_kind", "apply_to_scene",
+__all__ = ["Scene", "ScenarioError", "SceneKind", "SCENE_KINDS", "BeachScene", "ExperimentScene", "kind_for",
+           "register_kind", "load_scene", "list_scenes", "scene_kind", "apply_to_scene",
            "read_toml", "resolve_scene", "scenario_dir", "shipped_scenes", "describe", "key_line", "SCENARIO_DIR",
            "parse_override", "apply_override", "config_from_attrs", "friction_of", "EXPERIMENT_KINDS",
            "EXPERIMENT_SCHEMA", "EXPERIMENT_TARGETS", "experiment_friction", "validate_experiment",

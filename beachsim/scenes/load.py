@@ -10,6 +10,9 @@ kinds exist:
   paper's deterministic or multi-body experiments (``kind`` in
   :data:`EXPERIMENT_KINDS`), validated by :data:`EXPERIMENT_SCHEMA` here.
 
+Each kind is an object of :data:`beachsim.scenes.kinds.SCENE_KINDS`, which
+recognises, validates and seeds its scenes (:class:`beachsim.scenes.kinds.SceneKind`).
+
 Errors are :class:`ScenarioError` (a ``ValueError``) whose one-line message
 names the file, and the line for malformed TOML; the schema's errors name
 the dotted key, the value and the allowed range, and for unknown keys the
@@ -29,15 +32,12 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from beachsim.beach.memory import check_resources
 from beachsim.beach.processes import PROCESSES
-from beachsim.beach.schema import SCHEMA, beach_time_step, build_schema, validate_config
-from beachsim.config.keys import ConfigError
-from beachsim.config.accuracy import apply_level
-from beachsim.scenes.ensemble_schema import split_ensemble, validate_ensemble
-from beachsim.scenes.experiment_schema import EXPERIMENT_TARGETS, validate_experiment
+from beachsim.beach.schema import SCHEMA, build_schema
+from beachsim.scenes.experiment_schema import EXPERIMENT_TARGETS
 from beachsim.scenes.files import ScenarioError, describe, key_line, read_toml, resolve_scene, scenario_dir, \
     shipped_scenes
+from beachsim.scenes.kinds import SceneKind, kind_for
 from beachsim.scenes.overrides import apply_override
 
 
@@ -52,7 +52,8 @@ class Scene:
     path : Path or None
         The TOML file (None for a scene built from a dict).
     kind : str
-        ``"beach"`` or the experiment kind.
+        The kind the scene is listed and reported as: ``"beach"`` or the
+        experiment kind (``scene_kind.label``).
     config : dict
         The validated configuration with defaults filled in.
     overrides : list of str
@@ -68,6 +69,10 @@ class Scene:
         The validated ``[ensemble]`` section of a beach scene (``members``,
         ``sweep``; defaults when absent), see
         :mod:`beachsim.scenes.ensemble_schema`; not part of ``config``.
+    scene_kind : beachsim.scenes.kinds.SceneKind
+        The kind object (from :data:`beachsim.scenes.kinds.SCENE_KINDS`) that
+        validated the scene and that runs, writes and summarises it (default:
+        the kind that claims ``config``).
     """
 
     name: str
@@ -79,26 +84,22 @@ class Scene:
     processes: dict = field(default_factory=dict)
     memory: object = None
     ensemble: dict = field(default_factory=lambda: {"members": 1, "sweep": {}})
+    scene_kind: SceneKind | None = None
+
+    def __post_init__(self):
+        if self.scene_kind is None:
+            self.scene_kind = kind_for(self.config)
 
 
 def scene_kind(raw: Mapping) -> str:
-    """``"beach"`` or the experiment kind named in ``[experiment]``."""
-    exp = raw.get("experiment")
-    if isinstance(exp, Mapping):
-        return str(exp.get("kind", "?"))
-    return "beach"
+    """The kind label of a parsed scene: ``"beach"`` or the experiment kind named in ``[experiment]``."""
+    return kind_for(raw).label(raw)
 
 
-def _validate(raw: dict, source: str, path: Path | None, processes=None) -> tuple[str, dict, dict]:
-    kind = scene_kind(raw)
+def _validate(raw: dict, source: str, path: Path | None, processes=None) -> tuple[SceneKind, str, dict, dict]:
+    kind = kind_for(raw)
     try:
-        if kind == "beach":
-            raw, ens = split_ensemble(raw)
-            cfg = validate_config(raw, source, processes=processes)
-            ensemble = validate_ensemble(ens, raw, source,
-                                         lambda r: validate_config(r, source, processes=processes))
-            return kind, cfg, ensemble
-        return kind, validate_experiment(raw, source), {"members": 1, "sweep": {}}
+        return (kind, kind.label(raw)) + kind.validate(raw, source, processes)
     except ScenarioError:
         raise
     except ValueError as e:
@@ -146,17 +147,17 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
         raw = resolve_paths(raw, path.parent, processes)
         name = name or path.stem
         desc = describe(path)
-    kind, cfg, ensemble = _validate(raw, src, path, processes)
+    kind, label, cfg, ensemble = _validate(raw, src, path, processes)
     ovs = list(overrides)
     if seed is not None:
-        ovs.append(f"{_seed_key(kind)}={int(seed)}")
+        ovs.append(f"{kind.seed_key}={int(seed)}")
     if ovs:
         # validate once after all overrides (one alone may be inconsistent, e.g. a law before its
         # coefficients); an error on an overridden key names that override
         for ov in ovs:
             raw = apply_override(raw, ov)
         try:
-            kind, cfg, ensemble = _validate(raw, f"{src} with --set {' --set '.join(ovs)}", None, processes)
+            kind, label, cfg, ensemble = _validate(raw, f"{src} with --set {' --set '.join(ovs)}", None, processes)
         except ScenarioError as e:
             key = getattr(e.__cause__, "key", None) or _error_key(str(e))
             mine = [ov for ov in ovs if key and re.match(re.escape(ov.split("=", 1)[0].strip()) + r"($|[.\[])", key)]
@@ -164,14 +165,9 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
                 raise ScenarioError(str(e).replace(f"with --set {' --set '.join(ovs)}", f"with --set {mine[-1]}")) \
                     from e.__cause__
             raise
-    memory = None
-    if kind == "beach":  # bounded work and a memory estimate that fits, before anything runs
-        try:
-            memory = check_resources(cfg, f"{src} with --set {' --set '.join(ovs)}" if ovs else src)
-        except ConfigError as e:
-            raise ScenarioError(str(e)) from e
-    return Scene(name=name, path=path, kind=kind, config=cfg, overrides=ovs, description=desc,
-                 processes=dict(processes or {}), memory=memory, ensemble=ensemble)
+    memory = kind.resources(cfg, f"{src} with --set {' --set '.join(ovs)}" if ovs else src)
+    return Scene(name=name, path=path, kind=label, config=cfg, overrides=ovs, description=desc,
+                 processes=dict(processes or {}), memory=memory, ensemble=ensemble, scene_kind=kind)
 
 
 def resolve_paths(raw: dict, base: Path, processes: dict | None = None) -> dict:
@@ -192,10 +188,6 @@ def _error_key(msg: str) -> str | None:
     # "<source>: <dotted key>: <message>" (the form of every schema error)
     parts = msg.split(": ")
     return parts[1] if len(parts) > 2 and re.fullmatch(r"[A-Za-z0-9_.\-\[\]]+", parts[1]) else None
-
-
-def _seed_key(kind: str) -> str:
-    return "seed" if kind == "beach" else "experiment.seed"
 
 
 def list_scenes() -> list[tuple[str, str, str]]:
@@ -222,10 +214,7 @@ def apply_to_scene(scene: dict) -> dict:
     are those of its kind (:data:`beachsim.scenes.experiment_schema.EXPERIMENT_TARGETS`).
     Explicit keys win; a scene without ``accuracy`` is returned unchanged (a copy).
     """
-    kind = scene_kind(scene) if isinstance(scene, Mapping) else None
-    if kind == "beach":
-        return apply_level(scene, "beach", time_step=beach_time_step)
-    if kind not in EXPERIMENT_TARGETS:
+    if not isinstance(scene, Mapping):
         raise ValueError(f"experiment.kind must be one of {sorted(EXPERIMENT_TARGETS)} for an accuracy level; "
-                         f"got {kind!r}")
-    return apply_level(scene, EXPERIMENT_TARGETS[kind])
+                         f"got {None!r}")
+    return kind_for(scene).accuracy(scene)
