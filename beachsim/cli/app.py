@@ -38,7 +38,7 @@ from pathlib import Path
 
 from beachsim import __version__
 from beachsim.beach import OutputPathError, ResumeError
-from beachsim.cli import commands, ensemble_command, field_commands
+from beachsim.cli import ensemble_command, field_commands, file_commands, paper_commands, scene_commands
 from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput
 from beachsim.cli.plugins import ProcessSpecError
 from beachsim.config.keys import ConfigError
@@ -81,7 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--overwrite", action="store_true", help="allow --out to be an existing file that is not a "
                    "beachsim output (any target is replaced only when the run completes)")
     add_checkpoint(r)
-    r.set_defaults(func=commands.cmd_run)
+    r.set_defaults(func=scene_commands.cmd_run)
 
     rs = sub.add_parser("resume", help="continue an interrupted, failed or killed beach run (or extend a "
                         "completed one with --set time.t_end=...)")
@@ -93,7 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "the checkpoint's (the result may then differ from an uninterrupted run)")
     rs.add_argument("--quiet", action="store_true", help="no progress bar")
     add_checkpoint(rs)
-    rs.set_defaults(func=commands.cmd_resume)
+    rs.set_defaults(func=scene_commands.cmd_resume)
 
     e = sub.add_parser("ensemble", help="members x swept cases of a beach scene on dask, into one zarr store")
     e.add_argument("scene", help="shipped scene name or a TOML file (its [ensemble] section gives the defaults)")
@@ -113,21 +113,21 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a scene without running it")
     v.add_argument("scene")
     add_set(v)
-    v.set_defaults(func=commands.cmd_validate)
+    v.set_defaults(func=scene_commands.cmd_validate)
 
     ls = sub.add_parser("list", help="the shipped scenes, one line each")
-    ls.set_defaults(func=commands.cmd_list)
+    ls.set_defaults(func=scene_commands.cmd_list)
 
     pl = sub.add_parser("plot", help="figures of an output file")
     pl.add_argument("file", help="a netCDF file written by 'beachsim run', or an ensemble store (X.zarr)")
     pl.add_argument("--out", help="output directory (default: figures/ next to the file)")
-    pl.set_defaults(func=commands.cmd_plot)
+    pl.set_defaults(func=file_commands.cmd_plot)
 
     c = sub.add_parser("compare", help="several beach runs side by side")
     c.add_argument("files", nargs="+", metavar="FILE.nc")
     c.add_argument("--labels", nargs="+", help="one label per file (default: the file names)")
     c.add_argument("--out", help="output directory (default outputs/figures)")
-    c.set_defaults(func=commands.cmd_compare)
+    c.set_defaults(func=file_commands.cmd_compare)
 
     ex = sub.add_parser("export", help="a beach run's cells at one time as GeoJSON or CSV (for a GIS)")
     ex.add_argument("file", metavar="FILE.nc", help="a netCDF file written by 'beachsim run' (a beach scene)")
@@ -136,13 +136,13 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--format", choices=["geojson", "csv"], default="geojson",
                     help="geojson (points at the cell centres; needs a geolocated scene) or csv (default geojson)")
     ex.add_argument("--out", help="output file (default: next to FILE, <stem>_t<T>.<format>)")
-    ex.set_defaults(func=commands.cmd_export)
+    ex.set_defaults(func=file_commands.cmd_export)
 
     pf = sub.add_parser("paper-figures", help="regenerate the paper's figures")
     pf.add_argument("--out", default=str(Path("outputs") / "figures"), help="output directory")
     pf.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (e.g. fig1 fig5a)")
     pf.add_argument("--quick", action="store_true", help="smaller multi-body runs (fewer seeds and steps)")
-    pf.set_defaults(func=commands.cmd_paper_figures)
+    pf.set_defaults(func=paper_commands.cmd_paper_figures)
 
     pd = sub.add_parser("pde", help="Bloore's PDE vs the box equations on one ellipsoid")
     pd.add_argument("--axes", nargs=3, type=float, required=True, metavar=("A1", "A2", "A3"),
@@ -159,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     pd.add_argument("--dt-factor", type=float, default=0.01, help="time-step parameter")
     pd.add_argument("--stop-fraction", type=float, default=0.02, help="stop at this fraction of the size")
     pd.add_argument("--out", default=str(Path("outputs") / "pde"), help="output directory")
-    pd.set_defaults(func=commands.cmd_pde)
+    pd.set_defaults(func=paper_commands.cmd_pde)
 
     sa = sub.add_parser("sample", help="the pebble CSV a field campaign would collect from a model output")
     sa.add_argument("file", help="a netCDF file written by 'beachsim run'")
@@ -194,7 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_process(s)
     s.add_argument("--update-doc", metavar="FILE", help="rewrite the generated blocks of FILE "
                    "(docs/scenarios.md) from the schemas and the shipped scenes")
-    s.set_defaults(func=commands.cmd_schema)
+    s.set_defaults(func=scene_commands.cmd_schema)
     return p
 
 

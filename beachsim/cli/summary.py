@@ -1,93 +1,89 @@
 """What the command line prints about a scene and a finished run."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from beachsim.plots._common import count_weighted_mean, zone_masks
 
 
 def scene_summary(sc) -> list[str]:
-    """A few lines describing a validated scene (what ``beachsim validate`` prints)."""
-    c = sc.config
-    if sc.kind == "beach":
-        d, t = c["domain"], c["time"]
-        n = c["initial"]["count"]
-        return [f"processes: {', '.join(c['processes'])}",
-                f"domain: {d['length']:g} m in {d['n_cells']} cells; {n} initial pebbles; seed {c['seed']}",
-                f"time: t_end={t['t_end']:g}, dt={t['dt']:g} ({math.ceil(t['t_end'] / t['dt'] - 1e-9)} steps, "
-                f"{t['splitting']} splitting), output every {t['output_every']} steps"]
-    lines = [f"experiment: {sc.kind}"]
-    if "pebbles" in c:
-        lines.append(f"{len(c['pebbles']['y0'])} trajectories, friction law {c['friction']['law']}")
-    if "sweep" in c:
-        lines.append(f"sigmas {c['sweep']['sigmas']}, {c['sweep']['n_seeds']} seeds, seed {c['experiment']['seed']}")
-    return lines
+    """A few lines describing a validated scene (what ``beachsim validate`` prints): its kind's description."""
+    return sc.scene_kind.describe(sc)
 
 
 def run_summary(ds, sc, wall: float) -> list[str]:
-    """A few lines describing a finished run (what ``beachsim run`` prints)."""
+    """A few lines describing a finished run (what ``beachsim run`` prints): a header, then its kind's lines."""
     a = ds.attrs
-    stopped = int(a.get("interrupted", 0)) or a.get("run_status") == "interrupted"
-    lines = [f"scene {sc.name} ({sc.kind}), seed {a.get('seed', '?')}, wall time {wall:.1f} s"
-             + (", INTERRUPTED" if stopped else "")]
-    if sc.kind == "beach":
-        t = ds.time.values
-        origin = ds.time.attrs.get("time_origin")
-        if origin:  # forced runs: seconds from the record's origin, shown as dates
-            d = np.datetime64(str(origin).replace(" ", "T"), "s") + np.round(t[[0, -1]]).astype("timedelta64[s]")
-            lines.append(f"{t.size} output times, {np.datetime_as_string(d[0], 's')} .. "
-                         f"{np.datetime_as_string(d[1], 's')}")
-        else:
-            lines.append(f"{t.size} output times, t = {t[0]:g} .. {t[-1]:g}")
-        last = ds.isel(time=-1)
-        procs = str(a.get("processes", "supply export abrasion")).split()
-        if "total_count" in ds:
-            extra = [f"{lab} {int(last[v])}" for v, lab, proc in (("supplied_count", "supplied", "supply"),
-                                                                   ("exported_count", "exported", "export"),
-                                                                   ("sand_count", "ground to sand", "abrasion"))
-                     if v in ds and proc in procs]
-            lines.append(f"pebbles: {int(ds.total_count[0])} at start, {int(last.total_count)} at end"
-                         + (f" ({', '.join(extra)})" if extra else ""))
-        if "mean_length" in ds and "count" in ds:
-            ml = count_weighted_mean(ds, "mean_length")
-            lines.append(f"domain mean length: {float(ml[0]):.3g} mm -> {float(ml[-1]):.3g} mm")
-            vals = []
-            for _, mask in zone_masks(ds, 3):
-                w = last["count"].values[mask]
-                v = last["mean_length"].values[mask]
-                ok = np.isfinite(v) & (w > 0)
-                vals.append(f"{np.sum(w[ok] * v[ok]) / np.sum(w[ok]):.3g}" if ok.any() else "-")
-            lines.append(f"final mean length seaward / middle / landward third: {' / '.join(vals)} mm")
-        procs = str(a.get("processes", "abrasion export")).split()
-        vols = [f"{lab} {float(last[v]):.4g}" for v, lab, proc in (("total_volume", "pebbles", None),
-                                                                    ("total_sand_volume", "sand", "abrasion"),
-                                                                    ("exported_volume", "exported", "export"),
-                                                                    ("exported_sand_volume", "sand exported", "sand"))
-                if v in ds and (proc is None or proc in procs)]
-        if vols:
-            lines.append(f"volume at end (mm3): {', '.join(vols)}")
-        if "volume_balance" in ds and "total_volume" in ds:
-            ref = float(ds.total_volume[0]) + (float(np.abs(ds["supplied_volume"]).max()) if "supplied_volume" in ds
-                                               else 0.0)
-            if ref > 0:
-                lines.append(f"volume balance: max |pebbles + sand + exported - initial - supplied| = "
-                             f"{float(np.abs(ds.volume_balance).max()) / ref:.2g} of initial + supplied")
+    stopped = sc.scene_kind.is_interrupted(ds)
+    return [f"scene {sc.name} ({sc.kind}), seed {a.get('seed', '?')}, wall time {wall:.1f} s"
+            + (", INTERRUPTED" if stopped else "")] + sc.scene_kind.summary(ds, sc)
+
+
+def beach_run_lines(ds) -> list[str]:
+    """What ``beachsim run`` prints about a beach run's output: times, pebbles, lengths, volumes, balance."""
+    a = ds.attrs
+    lines = []
+    t = ds.time.values
+    origin = ds.time.attrs.get("time_origin")
+    if origin:  # forced runs: seconds from the record's origin, shown as dates
+        d = np.datetime64(str(origin).replace(" ", "T"), "s") + np.round(t[[0, -1]]).astype("timedelta64[s]")
+        lines.append(f"{t.size} output times, {np.datetime_as_string(d[0], 's')} .. "
+                     f"{np.datetime_as_string(d[1], 's')}")
     else:
-        if "run" in ds.dims:
-            st = [str(s) for s in ds["status"].values] if "status" in ds else []
-            ends = ", ".join(f"{r}: ({float(ds.y1[i, int(ds.n_samples[i]) - 1]):.3f}, "
-                             f"{float(ds.y2[i, int(ds.n_samples[i]) - 1]):.3f})"
-                             + (f" {st[i]}" if st else "") for i, r in enumerate(ds.run.values))
-            lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, nu_r={float(a.get('nu_r', 0)):.4g}")
-            lines.append(f"final (y1, y2): {ends}")
-        if "sigma" in ds.dims and "metric" in ds:
-            lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, "
-                         f"nu_r={float(a.get('nu_r', 0)):.4g}; measure at tau = {float(a.get('tau', np.nan)):g}")
-            with np.errstate(all="ignore"):
-                med = np.nanmedian(ds["metric"].values, axis=1)
-                surv = np.nanmedian(ds["n_reached"].values, axis=1)
-            lines.append("sigma: " + ", ".join(f"{s:g}: {m:.3g} ({int(n)} left)"
-                                               for s, m, n in zip(ds.sigma.values, med, surv)))
+        lines.append(f"{t.size} output times, t = {t[0]:g} .. {t[-1]:g}")
+    last = ds.isel(time=-1)
+    procs = str(a.get("processes", "supply export abrasion")).split()
+    if "total_count" in ds:
+        extra = [f"{lab} {int(last[v])}" for v, lab, proc in (("supplied_count", "supplied", "supply"),
+                                                               ("exported_count", "exported", "export"),
+                                                               ("sand_count", "ground to sand", "abrasion"))
+                 if v in ds and proc in procs]
+        lines.append(f"pebbles: {int(ds.total_count[0])} at start, {int(last.total_count)} at end"
+                     + (f" ({', '.join(extra)})" if extra else ""))
+    if "mean_length" in ds and "count" in ds:
+        ml = count_weighted_mean(ds, "mean_length")
+        lines.append(f"domain mean length: {float(ml[0]):.3g} mm -> {float(ml[-1]):.3g} mm")
+        vals = []
+        for _, mask in zone_masks(ds, 3):
+            w = last["count"].values[mask]
+            v = last["mean_length"].values[mask]
+            ok = np.isfinite(v) & (w > 0)
+            vals.append(f"{np.sum(w[ok] * v[ok]) / np.sum(w[ok]):.3g}" if ok.any() else "-")
+        lines.append(f"final mean length seaward / middle / landward third: {' / '.join(vals)} mm")
+    procs = str(a.get("processes", "abrasion export")).split()
+    vols = [f"{lab} {float(last[v]):.4g}" for v, lab, proc in (("total_volume", "pebbles", None),
+                                                                ("total_sand_volume", "sand", "abrasion"),
+                                                                ("exported_volume", "exported", "export"),
+                                                                ("exported_sand_volume", "sand exported", "sand"))
+            if v in ds and (proc is None or proc in procs)]
+    if vols:
+        lines.append(f"volume at end (mm3): {', '.join(vols)}")
+    if "volume_balance" in ds and "total_volume" in ds:
+        ref = float(ds.total_volume[0]) + (float(np.abs(ds["supplied_volume"]).max()) if "supplied_volume" in ds
+                                           else 0.0)
+        if ref > 0:
+            lines.append(f"volume balance: max |pebbles + sand + exported - initial - supplied| = "
+                         f"{float(np.abs(ds.volume_balance).max()) / ref:.2g} of initial + supplied")
+    return lines
+
+
+def experiment_run_lines(ds) -> list[str]:
+    """What ``beachsim run`` prints about an experiment's output: the friction and the final shapes."""
+    a = ds.attrs
+    lines = []
+    if "run" in ds.dims:
+        st = [str(s) for s in ds["status"].values] if "status" in ds else []
+        ends = ", ".join(f"{r}: ({float(ds.y1[i, int(ds.n_samples[i]) - 1]):.3f}, "
+                         f"{float(ds.y2[i, int(ds.n_samples[i]) - 1]):.3f})"
+                         + (f" {st[i]}" if st else "") for i, r in enumerate(ds.run.values))
+        lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, nu_r={float(a.get('nu_r', 0)):.4g}")
+        lines.append(f"final (y1, y2): {ends}")
+    if "sigma" in ds.dims and "metric" in ds:
+        lines.append(f"friction {a.get('law')}: nu_s={float(a.get('nu_s', 0)):.4g}, "
+                     f"nu_r={float(a.get('nu_r', 0)):.4g}; measure at tau = {float(a.get('tau', np.nan)):g}")
+        with np.errstate(all="ignore"):
+            med = np.nanmedian(ds["metric"].values, axis=1)
+            surv = np.nanmedian(ds["n_reached"].values, axis=1)
+        lines.append("sigma: " + ", ".join(f"{s:g}: {m:.3g} ({int(n)} left)"
+                                           for s, m, n in zip(ds.sigma.values, med, surv)))
     return lines

@@ -5,7 +5,8 @@ The kind of file is read from its content: a beach run (``count``,
 ``member`` dimensions: a zarr store or its netCDF conversion), an
 experiment scene (``experiment_kind`` attribute), a single deterministic
 flow (``flow`` attribute) or a ``beachsim pde`` comparison (``model``
-dimension, ``comparison`` attribute).
+dimension, ``comparison`` attribute): one :class:`OutputKind` object each
+in :data:`OUTPUT_KINDS`, asked in order.
 """
 from __future__ import annotations
 
@@ -20,39 +21,100 @@ from beachsim.plots import beach, paper_flows
 from beachsim.plots.zingg import draw_zingg_frame, mark_fixed_points
 
 
-def output_kind(ds: xr.Dataset) -> str:
-    """``"beach"``, ``"ensemble"``, ``"steady_state"``, ``"self_dual"``, ``"sigma_sweep"``, ``"flow"``, ``"pde"`` or
-    ``"unknown"``."""
-    from beachsim.plots.ensemble import is_ensemble
+class OutputKind:
+    """One kind of output file: how it is recognised and which figures ``beachsim plot`` draws of it.
 
-    if is_ensemble(ds):
-        return "ensemble"
-    if "model" in ds.dims and "comparison" in ds.attrs and "y1" in ds:
-        return "pde"
-    if "experiment_kind" in ds.attrs:
-        return str(ds.attrs["experiment_kind"])
-    if "count" in ds and "mean_length" in ds and "x" in ds.dims:
-        return "beach"
-    if "flow" in ds.attrs and "y1" in ds and ds.y1.dims == ("time",):
-        return "flow"
-    return "unknown"
-
-
-def figures_for(ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
-    """The figures that apply to ``ds``, keyed by a short name used in file names.
-
-    Raises
-    ------
-    ValueError
-        If ``ds`` is not a beachsim output.
+    Attributes
+    ----------
+    name : str
+        What :func:`output_kind` returns for a file of the kind.
+    cells : bool
+        Whether the file holds a beach run's per-cell diagnostics over time
+        (``beachsim compare`` and ``beachsim export`` take only such files).
     """
-    kind = output_kind(ds)
-    figs: dict[str, Figure] = {}
-    if kind == "ensemble":
+
+    name: str = ""
+    cells: bool = False
+
+    def matches(self, ds: xr.Dataset) -> bool:
+        """Whether ``ds`` is a file of this kind."""
+        raise NotImplementedError(f"output kind {self.name!r} does not implement matches")
+
+    def figures(self, ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
+        """The figures of ``ds``, keyed by a short name used in file names (empty: none apply)."""
+        raise NotImplementedError(f"output kind {self.name!r} does not implement figures")
+
+
+class EnsembleOutput(OutputKind):
+    """An ensemble of beach runs (``case`` and ``member`` dimensions): a zarr store or its netCDF conversion."""
+
+    name = "ensemble"
+
+    def matches(self, ds):
+        from beachsim.plots.ensemble import is_ensemble
+
+        return is_ensemble(ds)
+
+    def figures(self, ds, *, zones=3):
         from beachsim.plots.ensemble import ensemble_figures
 
-        figs.update(ensemble_figures(ds))
-    elif kind == "beach":
+        return dict(ensemble_figures(ds))
+
+
+class PdeOutput(OutputKind):
+    """A ``beachsim pde`` comparison (``model`` dimension, ``comparison`` attribute)."""
+
+    name = "pde"
+
+    def matches(self, ds):
+        return "model" in ds.dims and "comparison" in ds.attrs and "y1" in ds
+
+    def figures(self, ds, *, zones=3):
+        from beachsim.plots.pde import pde_vs_box_figure
+
+        return {"pde_vs_box": pde_vs_box_figure(ds, int(ds.attrs.get("pde_degree", 0)))}
+
+
+class ExperimentOutput(OutputKind):
+    """An experiment scene's file: its ``experiment_kind`` attribute names the kind (one object per kind)."""
+
+    def __init__(self, name: str, draw):
+        self.name = name
+        self._draw = draw  # ds -> {figure name: Figure}
+
+    def matches(self, ds):
+        return ds.attrs.get("experiment_kind") == self.name
+
+    def figures(self, ds, *, zones=3):
+        return self._draw(ds)
+
+
+def _flow_runs(figure, name):
+    def draw(ds):
+        from beachsim.paper.runners import unpack_runs
+
+        return {name: figure(unpack_runs(ds))}
+    return draw
+
+
+def _sigma_sweep(ds):
+    from beachsim.plots.sweep import sigma_sweep_figure
+
+    return {"sigma_sweep": sigma_sweep_figure(ds)}
+
+
+class BeachOutput(OutputKind):
+    """A beach run: ``count`` and ``mean_length`` over (time, x)."""
+
+    name = "beach"
+    cells = True
+
+    def matches(self, ds):
+        # an experiment_kind attribute decides the kind, whatever else the file holds
+        return "experiment_kind" not in ds.attrs and "count" in ds and "mean_length" in ds and "x" in ds.dims
+
+    def figures(self, ds, *, zones=3):
+        figs = {}
         if all(v in ds for v in beach.HOVMOLLER_VARS):
             figs["hovmoller"] = beach.hovmoller(ds)
         if all(v in ds for v in ("mean_length", "mean_y1", "mean_y2", "count")):
@@ -65,29 +127,61 @@ def figures_for(ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
             figs["transect_map"] = beach.transect_map(ds)
         if beach.has_snapshots(ds):
             figs["trajectories"] = beach.shape_trajectories(ds)
-    elif kind in ("steady_state", "self_dual"):
-        from beachsim.paper.runners import unpack_runs
+        return figs
 
-        runs = unpack_runs(ds)
-        if kind == "steady_state":
-            figs["steady_state"] = paper_flows.fig2a_steady_state(runs)
-        else:
-            figs["self_dual"] = paper_flows.fig5_friction(runs=runs)
-    elif kind == "sigma_sweep":
-        from beachsim.plots.sweep import sigma_sweep_figure
 
-        figs["sigma_sweep"] = sigma_sweep_figure(ds)
-    elif kind == "flow":
-        figs["trajectory"] = flow_trajectory(ds)
-    elif kind == "pde":
-        from beachsim.plots.pde import pde_vs_box_figure
+class FlowOutput(OutputKind):
+    """A single deterministic flow (a :mod:`beachsim.box.flows` Dataset: ``flow`` attribute, ``y1`` over time)."""
 
-        figs["pde_vs_box"] = pde_vs_box_figure(ds, int(ds.attrs.get("pde_degree", 0)))
-    else:
+    name = "flow"
+
+    def matches(self, ds):
+        return "experiment_kind" not in ds.attrs and "flow" in ds.attrs and "y1" in ds and ds.y1.dims == ("time",)
+
+    def figures(self, ds, *, zones=3):
+        return {"trajectory": flow_trajectory(ds)}
+
+
+#: the output kinds, in the order they are asked whether a file is theirs (the first that matches wins)
+OUTPUT_KINDS: list[OutputKind] = [
+    EnsembleOutput(), PdeOutput(),
+    ExperimentOutput("steady_state", _flow_runs(paper_flows.fig2a_steady_state, "steady_state")),
+    ExperimentOutput("self_dual", _flow_runs(lambda runs: paper_flows.fig5_friction(runs=runs), "self_dual")),
+    ExperimentOutput("sigma_sweep", _sigma_sweep),
+    BeachOutput(), FlowOutput(),
+]
+
+
+def output_kind_of(ds: xr.Dataset) -> OutputKind | None:
+    """The :class:`OutputKind` of ``ds`` (the first of :data:`OUTPUT_KINDS` that matches), or None."""
+    return next((k for k in OUTPUT_KINDS if k.matches(ds)), None)
+
+
+def output_kind(ds: xr.Dataset) -> str:
+    """``"beach"``, ``"ensemble"``, ``"steady_state"``, ``"self_dual"``, ``"sigma_sweep"``, ``"flow"``, ``"pde"`` or
+    ``"unknown"`` (the name of :func:`output_kind_of`; an experiment kind no output kind draws is its
+    ``experiment_kind`` attribute)."""
+    kind = output_kind_of(ds)
+    if kind is not None:
+        return kind.name
+    return str(ds.attrs["experiment_kind"]) if "experiment_kind" in ds.attrs else "unknown"
+
+
+def figures_for(ds: xr.Dataset, *, zones=3) -> dict[str, Figure]:
+    """The figures that apply to ``ds``, keyed by a short name used in file names.
+
+    Raises
+    ------
+    ValueError
+        If ``ds`` is not a beachsim output, or holds none of the variables its figures need.
+    """
+    kind = output_kind_of(ds)
+    if kind is None:
         raise ValueError("not a beachsim output file: it has neither beach diagnostics (count, mean_length over "
                          f"time, x) nor an experiment_kind/flow attribute; variables: {sorted(map(str, ds.data_vars))}")
+    figs = kind.figures(ds, zones=zones)
     if not figs:
-        raise ValueError(f"the {kind} file holds none of the variables the plots need "
+        raise ValueError(f"the {kind.name} file holds none of the variables the plots need "
                          f"(variables: {sorted(map(str, ds.data_vars))})")
     return figs
 
