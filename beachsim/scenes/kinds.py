@@ -74,6 +74,13 @@ class SceneKind:
     def __repr__(self) -> str:
         return f"<scene kind {self.name!r} ({type(self).__name__})>"
 
+    # a kind is one object of the table: a copied Scene keeps the same kind (asked by identity in tests)
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
     # ---------------------------------------------------------------- the scene file
     def claims(self, raw: Mapping) -> bool:
         """Whether the parsed scene ``raw`` is of this kind: it has the kind's top-level table."""
