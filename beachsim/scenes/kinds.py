@@ -33,8 +33,10 @@ from beachsim.scenes.ensemble_schema import split_ensemble, validate_ensemble
 from beachsim.scenes.experiment_schema import EXPERIMENT_TARGETS, validate_experiment
 from beachsim.scenes.files import ScenarioError
 
-#: the ``[ensemble]`` section of a scene whose kind has no ensembles
-NO_ENSEMBLE = {"members": 1, "sweep": {}}
+
+def no_ensemble() -> dict:
+    """The ``[ensemble]`` section of a scene whose kind has no ensembles (a new dict each time: scenes own theirs)."""
+    return {"members": 1, "sweep": {}}
 
 
 class SceneKind:
@@ -291,7 +293,7 @@ class ExperimentScene(SceneKind):
         return str(raw[self.section].get("kind", "?"))
 
     def validate(self, raw, source, processes=None):
-        return validate_experiment(raw, source), dict(NO_ENSEMBLE)
+        return validate_experiment(raw, source), no_ensemble()
 
     def accuracy(self, raw):
         kind = self.label(raw)

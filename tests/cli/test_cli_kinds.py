@@ -45,7 +45,7 @@ class Toy(k.SceneKind):
             raise ConfigError(source, "toy.n", f"must be an integer >= 1; got {n!r}")
         cfg = {"n": n, "seed": int(raw["toy"].get("seed", 0)), "stop": bool(raw["toy"].get("stop")),
                "title": raw["toy"].get("title")}
-        return {"toy": cfg}, dict(k.NO_ENSEMBLE)
+        return {"toy": cfg}, k.no_ensemble()
 
     def describe(self, scene):
         return [f"{scene.config['toy']['n']} toy numbers"]

@@ -46,6 +46,12 @@ def test_the_kind_keys_the_seed_and_the_title():
     assert scenes.load_scene("combined", seed=12).config["seed"] == 12
 
 
+def test_scenes_do_not_share_their_ensemble_section():
+    a, b = scenes.load_scene("paper_friction_saddle"), scenes.load_scene("paper_friction_attractor")
+    a.ensemble["sweep"]["x"] = [1]
+    assert b.ensemble["sweep"] == {} and k.no_ensemble() == {"members": 1, "sweep": {}}
+
+
 def test_a_scene_built_without_a_kind_gets_the_one_that_claims_it():
     sc = scenes.load_scene("paper_steady_state_loops")
     bare = scenes.Scene(name="s", path=None, kind=sc.kind, config=sc.config)
@@ -63,7 +69,7 @@ class Toy(k.SceneKind):
         n = raw["toy"].get("n")
         if not isinstance(n, int) or n < 1:
             raise ConfigError(source, "toy.n", f"must be an integer >= 1; got {n!r}")
-        return {"toy": {"n": n, "seed": int(raw["toy"].get("seed", 0))}}, dict(k.NO_ENSEMBLE)
+        return {"toy": {"n": n, "seed": int(raw["toy"].get("seed", 0))}}, k.no_ensemble()
 
 
 def test_a_registered_kind_is_recognised_validated_and_seeded(table, tmp_path):
@@ -73,7 +79,7 @@ def test_a_registered_kind_is_recognised_validated_and_seeded(table, tmp_path):
     p.write_text("# a toy\n[toy]\nn = 3\n")
     sc = scenes.load_scene(p, seed=4)
     assert sc.kind == "toy" and isinstance(sc.scene_kind, Toy) and sc.config["toy"] == {"n": 3, "seed": 4}
-    assert sc.memory is None and sc.ensemble == k.NO_ENSEMBLE
+    assert sc.memory is None and sc.ensemble == k.no_ensemble()
     p.write_text("# a toy\n[toy]\nn = 0\n")
     with pytest.raises(scenes.ScenarioError, match=r"toy\.n: must be an integer >= 1; got 0 \(line 3\)"):
         scenes.load_scene(p)
