@@ -62,6 +62,17 @@ class SceneKind:
         What one step of the progress bar (and of an interrupted file) is.
     interrupted_mark : str
         How the output file says it was interrupted (a global attribute).
+
+    Notes
+    -----
+    A kind must implement :meth:`validate`, :meth:`run` and :meth:`plot`
+    (and :meth:`resume` when :attr:`resumable`); the others have defaults.
+    The commands call, in order: :meth:`claims` and :meth:`label` (which
+    kind, listed as what), :meth:`validate`, :meth:`resources`,
+    :meth:`describe` (``validate``), :meth:`default_out`, :meth:`title`
+    (``--plot``), :meth:`run` or :meth:`resume`, :meth:`is_interrupted`,
+    :meth:`summary`, :meth:`plot`, and the words :attr:`progress_unit`,
+    :attr:`interrupted_mark` and :meth:`resume_hint` of a stopped run.
     """
 
     name: str = ""
@@ -94,6 +105,20 @@ class SceneKind:
 
     def validate(self, raw: dict, source: str, processes: dict | None = None) -> tuple[dict, dict]:
         """The validated configuration (defaults filled in) and ``[ensemble]`` section of ``raw``.
+
+        Parameters
+        ----------
+        raw : dict
+            The parsed scene (after ``--set`` overrides).
+        source : str
+            What error messages name (the file, with its overrides).
+        processes : dict, optional
+            User process classes (name -> class) the scene may list.
+
+        Returns
+        -------
+        tuple of dict
+            ``(config, ensemble)``; a kind without ensembles returns :func:`no_ensemble`.
 
         Raises
         ------
@@ -145,9 +170,25 @@ class SceneKind:
     def run(self, scene, paths, *, stop, progress, overwrite: bool = False, checkpoint: dict | None = None):
         """Run ``scene`` and write its output (``paths``: :class:`~beachsim.beach.engine.output_files.OutputPaths`).
 
-        ``stop()`` says when to stop early, ``progress(done, total)`` draws
-        the progress bar; the target is replaced only when the run completes.
-        Returns the output dataset.
+        Parameters
+        ----------
+        scene : beachsim.scenes.Scene
+            The validated scene.
+        paths : OutputPaths
+            Its target and partial file; the target is replaced only when the run completes.
+        stop : callable
+            ``stop()`` is True when the run should stop early (a signal).
+        progress : callable
+            The progress bar, called as ``progress(done, total)``.
+        overwrite : bool
+            ``--overwrite``: the target may be a file that is not a beachsim output.
+        checkpoint : dict, optional
+            ``checkpoint_seconds`` and ``checkpoint_outputs`` (kinds that resume).
+
+        Returns
+        -------
+        xarray.Dataset
+            The output (interrupted or complete, :meth:`is_interrupted`).
         """
         raise NotImplementedError(f"scene kind {self.name!r} ({type(self).__name__}) does not implement run; "
                                   "the command line's kinds are in beachsim.cli.kinds")
