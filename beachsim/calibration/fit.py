@@ -2,10 +2,13 @@
 
 :func:`calibrate` minimises the chi-square misfit of
 :mod:`beachsim.calibration.misfit` over the fitted keys, in three phases,
-every candidate evaluated as ``members`` ordinary beach runs
-(:func:`beachsim.calibration.members.run_member`) submitted as tasks to a
+every candidate evaluated as ``members`` ordinary beach runs through the
+ensemble's member runner (:func:`beachsim.ensemble.evaluate`, via
+:func:`beachsim.calibration.members.evaluate_candidates`) on a
 ``dask.distributed`` client (:func:`beachsim.ensemble.open_client`:
-embedded ``LocalCluster`` by default, a scheduler by address):
+embedded ``LocalCluster`` by default, a scheduler by address), so a scene
+with user processes (``processes=``, ``beachsim calibrate --process``)
+calibrates like any other:
 
 1. **design**: the centre of the box and a scrambled Sobol set
    (``scipy.stats.qmc``) of ``max(8, 4 d)`` points rounded up to a power of
@@ -43,9 +46,10 @@ import numpy as np
 import scipy.optimize
 from scipy.stats import qmc
 
+from beachsim.beach.processes import PROCESSES
 from beachsim.beach.schema import validate_config
 from beachsim.calibration import curvature as cv
-from beachsim.calibration.members import run_member
+from beachsim.calibration.members import evaluate_candidates
 from beachsim.calibration.misfit import Misfit
 from beachsim.calibration.parameters import CalibrationError, Parameter, check_parameters, with_values
 from beachsim.ensemble import member_seeds, open_client
@@ -98,8 +102,9 @@ class CalibrationResult:
 class _Evaluator:
     """Candidates -> misfits through dask, with a cache and a history."""
 
-    def __init__(self, client, config, params, misfit, seeds):
+    def __init__(self, client, config, params, misfit, seeds, processes=None, source="scene"):
         self.client, self.config, self.params, self.misfit = client, config, params, misfit
+        self.processes, self.source = processes, source
         self.seeds = [int(s) for s in seeds]
         self.cache: dict[tuple, list] = {}
         self.history: list[dict] = []
@@ -112,13 +117,12 @@ class _Evaluator:
         """Run (or recall) the members of every point at once."""
         keys = [tuple(np.round(np.asarray(s, dtype=float), 12)) for s in points]
         todo = list(dict.fromkeys(k for k in keys if k not in self.cache))
-        futs = [self.client.submit(run_member, self.config, self._values(k), s, self.misfit.plan, pure=False)
-                for k in todo for s in self.seeds]
-        res = self.client.gather(futs)
-        self.n_runs += len(futs)
-        m = len(self.seeds)
-        for i, k in enumerate(todo):
-            self.cache[k] = res[i * m:(i + 1) * m]
+        if todo:
+            res = evaluate_candidates(self.client, self.config, [self._values(k) for k in todo], self.seeds,
+                                      self.misfit.plan, processes=self.processes, source=self.source)
+            self.n_runs += len(todo) * len(self.seeds)
+            for k, r in zip(todo, res):
+                self.cache[k] = r
         return [self.cache[k] for k in keys]
 
     def points(self) -> tuple[np.ndarray, np.ndarray]:
@@ -138,6 +142,18 @@ class _Evaluator:
         return np.array(out)
 
 
+def process_sections(processes: dict | None = None) -> dict[str, str]:
+    """Configuration section -> the process that owns it, from the processes' declarations.
+
+    Every process of :data:`beachsim.beach.processes.PROCESSES` and of
+    ``processes`` (user classes, name -> class, replacing a shipped one of
+    the same name) that declares ``parameters`` owns its ``section``; a key
+    of that section only acts when the scene runs the process.
+    """
+    classes = {**PROCESSES, **(processes or {})}
+    return {cls.section: name for name, cls in classes.items() if cls.parameters and cls.section}
+
+
 def _design(d: int, seed: int) -> np.ndarray:
     n = 2 ** math.ceil(math.log2(max(8, 4 * d)))
     pts = qmc.Sobol(d, scramble=True, seed=seed).random(n)
@@ -146,7 +162,7 @@ def _design(d: int, seed: int) -> np.ndarray:
 
 def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, client=None,
               scheduler: str | None = None, workers: int | None = None, maxfev: int = 60,
-              source: str = "<scene>") -> CalibrationResult:
+              source: str = "<scene>", processes: dict | None = None) -> CalibrationResult:
     """Fit scene keys to observations with beach runs on dask (module docstring).
 
     Parameters
@@ -156,6 +172,7 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
     observed : Targets or PebbleSample
         From :func:`beachsim.observations.read_targets` / :func:`read_pebbles`.
     fit : list of Parameter or of ``"KEY=LO:HI"``
+        Float keys of the scene's schema (the keys of ``processes`` included).
     members : int
         Beach runs per candidate (>= 2: the Monte Carlo variance needs two).
     seed : int
@@ -164,22 +181,35 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
         Where the runs go (:func:`beachsim.ensemble.open_client`).
     maxfev : int
         Most Nelder-Mead evaluations.
+    source : str
+        The scene's name in error messages.
+    processes : dict, optional
+        User process classes (name -> class) the scene may list, as for
+        :class:`beachsim.beach.Beach`; they travel to the workers as in
+        :func:`beachsim.ensemble.evaluate`.
 
     Returns
     -------
     CalibrationResult
+
+    Raises
+    ------
+    CalibrationError
+        An invalid fit, member count or ``maxfev``; a fitted key of a process
+        the scene does not run; a failed member.
     """
     t0 = time.monotonic()
-    params = check_parameters(fit)
+    params = check_parameters(fit, processes)
     if isinstance(members, bool) or not isinstance(members, int) or members < 2:
         raise CalibrationError(f"members: {members!r} is not allowed; allowed: an integer >= 2")
     if isinstance(maxfev, bool) or not isinstance(maxfev, int) or maxfev < 1:
         raise CalibrationError(f"maxfev: {maxfev!r} is not allowed; allowed: an integer >= 1")
-    cfg = validate_config(config, source)
+    cfg = validate_config(config, source, processes=processes)
+    owner = process_sections(processes)
     for p in params:
         sec = p.key.split(".")[0]
-        if sec in ("transport", "abrasion", "friction", "supply", "export") and sec not in cfg["processes"]:
-            raise CalibrationError(f"--fit {p.key}: the scene does not run the {sec!r} process "
+        if sec in owner and owner[sec] not in cfg["processes"]:
+            raise CalibrationError(f"--fit {p.key}: the scene does not run the {owner[sec]!r} process "
                                    f"(processes = {cfg['processes']})")
         if p.key in ("friction.nu_s", "friction.nu_r"):
             other = "friction.nu_r" if p.key == "friction.nu_s" else "friction.nu_s"
@@ -187,12 +217,12 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
                 raise CalibrationError(f"--fit {p.key}: friction needs both nu_s and nu_r; fit both, or set "
                                        f"{other} in the scene")
         cfg = _set(cfg, p.key, p.value(0.5))
-    validate_config(cfg, source)
+    validate_config(cfg, source, processes=processes)
     misfit = Misfit(observed, cfg["domain"]["length"], cfg["domain"]["n_cells"], seed=seed)
     seeds = member_seeds(seed, members)
     d = len(params)
     with open_client(scheduler, workers, client=client) as c:
-        ev = _Evaluator(c, cfg, params, misfit, seeds)
+        ev = _Evaluator(c, cfg, params, misfit, seeds, processes, source)
         design = _design(d, seed)
         mem = ev.members(design)
         misfit.set_noise(mem)
@@ -274,4 +304,4 @@ def _set(cfg: dict, dotted: str, value: float) -> dict:
     return with_values(cfg, {dotted: value})
 
 
-__all__ = ["CalibrationResult", "calibrate", "Parameter"]
+__all__ = ["CalibrationResult", "calibrate", "Parameter", "process_sections"]

@@ -1,20 +1,26 @@
-"""One calibration member: an ordinary beach run for given parameter values and seed, reduced to what the
-observations compare with.
+"""Calibration's members, run by the ensemble's one member runner: candidates become ensemble members.
 
-:func:`run_member` is the task each dask worker runs (a plain function of
-picklable arguments). It runs ``Beach(config).run()`` (in memory, no file,
-no snapshots, output only at t = 0 and t_end: outputs observe, they do not
-change the run) and returns, at the final time, the model's counterpart of
-each observation (:class:`Plan`).
+A candidate (fitted keys -> values) is evaluated as ``members`` ordinary
+beach runs, one per common seed, through :func:`beachsim.ensemble.evaluate`
+(so calibration shares the ensemble's retries, user processes and member
+runner :func:`beachsim.ensemble.member.run_member`). Each member is the
+scene :func:`member_scene` (output only at t = 0 and t_end: outputs observe,
+they do not change the run) with the candidate's values as ``--set``
+overrides (:func:`candidate_overrides`, exact: ``repr`` of a float reads
+back bit for bit) and its seed. On the worker :func:`reduce_run` reduces
+the member to the model's counterpart of each observation (:class:`Plan`),
+reading its final pebbles.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
-from beachsim.beach import Beach
-from beachsim.calibration.parameters import with_values
+from beachsim.calibration.parameters import CalibrationError
+from beachsim.ensemble import evaluate
 
 
 @dataclass
@@ -43,23 +49,40 @@ def cell_of(x, length: float, n_cells: int) -> np.ndarray:
     return np.clip((np.asarray(x, dtype=float) * n_cells / length).astype(np.int64), 0, n_cells - 1)
 
 
-def member_config(config: dict, values: dict, seed: int) -> dict:
-    """The scene of one member: ``config`` with ``values`` set, ``seed``, outputs at t = 0 and t_end only."""
-    cfg = with_values(config, values)
-    cfg["seed"] = int(seed)
+def member_scene(config: dict) -> dict:
+    """A deep copy of the scene ``config`` with outputs at t = 0 and t_end only (no snapshot)."""
+    cfg = copy.deepcopy(config)
     cfg.setdefault("output", {})["snapshot_times"] = []
     cfg.setdefault("time", {})["output_every"] = 10**9
     return cfg
 
 
+def candidate_overrides(values: dict) -> list[str]:
+    """``{"section.key": value}`` -> ``["section.key=<repr(float(value))>", ...]`` (reads back exactly)."""
+    return [f"{k}={float(v)!r}" for k, v in values.items()]
+
+
 def reduce_run(ds, pebbles: dict, plan: Plan) -> dict:
     """The model's counterparts of the observations at the final time of a run.
 
-    ``profile``: mean long axis ``2 u3`` (mm) of the station cells (the
-    ``mean_length`` diagnostic); ``ratio``: per zone the count-weighted mean
-    ``(y1, y2)`` of its cells; ``zingg``: per zone the count-weighted Zingg
-    fractions; ``sample``: per station the final pebbles of its cell as
-    columns ``(ln length, y1, y2)``. An empty cell or zone gives NaN.
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The member's output.
+    pebbles : dict
+        Its final pebbles (``Beach.pebbles()``).
+    plan : Plan
+        The cells of the observations.
+
+    Returns
+    -------
+    dict
+        ``profile``: mean long axis ``2 u3`` (mm) of the station cells (the
+        ``mean_length`` diagnostic); ``ratio``: per zone the count-weighted
+        mean ``(y1, y2)`` of its cells; ``zingg``: per zone the
+        count-weighted Zingg fractions; ``sample``: per station the final
+        pebbles of its cell as columns ``(ln length, y1, y2)``. An empty cell
+        or zone gives NaN.
     """
     out = {}
     last = ds.isel(time=-1)
@@ -87,8 +110,48 @@ def reduce_run(ds, pebbles: dict, plan: Plan) -> dict:
     return out
 
 
-def run_member(config: dict, values: dict, seed: int, plan: Plan) -> dict:
-    """Run one member (``Beach(member_config(config, values, seed)).run()``) and reduce it (:func:`reduce_run`)."""
-    b = Beach(member_config(config, values, seed))
-    ds = b.run()
-    return reduce_run(ds, b.pebbles(), plan)
+def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, plan: Plan, *,
+                        processes: dict | None = None, source: str = "scene") -> list[list[dict]]:
+    """Run every candidate's members at once with :func:`beachsim.ensemble.evaluate` and reduce them.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        Where the members run.
+    config : dict
+        The validated scene (:func:`member_scene` is applied here).
+    candidates : list of dict
+        Fitted key -> value of each candidate.
+    seeds : sequence of int
+        The common member seeds (every candidate runs all of them).
+    plan : Plan
+        The cells of the observations (:func:`reduce_run`).
+    processes : dict, optional
+        User process classes (name -> class) the scene lists.
+    source : str
+        The scene's name in error messages.
+
+    Returns
+    -------
+    list of list of dict
+        Per candidate, per seed (in the order given), :func:`reduce_run`'s result.
+
+    Raises
+    ------
+    CalibrationError
+        A member failed (naming the candidate's values, the seed and the message).
+    """
+    seeds = [int(s) for s in seeds]
+    members = [(candidate_overrides(v), s) for v in candidates for s in seeds]
+    res = evaluate(member_scene(config), members, client=client, reduce=partial(reduce_run, plan=plan),
+                   final_pebbles=True, processes=processes, name=source)
+    m = len(seeds)
+    out = []
+    for i, values in enumerate(candidates):
+        got = res[i * m:(i + 1) * m]
+        for r in got:
+            if not r.ok:
+                where = ", ".join(f"{k} = {v!r}" for k, v in values.items())
+                raise CalibrationError(f"{source}: the member with seed {r.seed} at {where} failed: {r.message}")
+        out.append([r.value for r in got])
+    return out

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from beachsim.beach.schema import SCHEMA
+from beachsim.beach.processes import PROCESSES
+from beachsim.beach.schema import SCHEMA, build_schema
 from beachsim.config.keys import Key
 
 
@@ -26,11 +27,30 @@ class Parameter:
     value, or linear in its logarithm when ``lo > 0`` and ``hi / lo >=``
     :data:`LOG_RATIO` (rates and coefficients known to an order of magnitude;
     the misfit is then closer to a quadratic in ``s``).
+
+    Attributes
+    ----------
+    key : str
+        ``section.key``.
+    lo, hi : float
+        The search range.
+    unit : str
+        The key's unit (default: the shipped schema's; ``""`` for a key it
+        does not know, e.g. a user process's not given through :func:`parse_parameter`).
     """
 
     key: str
     lo: float
     hi: float
+    unit: str | None = None
+
+    def __post_init__(self):
+        if self.unit is None:
+            try:
+                unit = _key(self.key).unit
+            except CalibrationError:
+                unit = ""
+            object.__setattr__(self, "unit", unit)
 
     @property
     def log(self) -> bool:
@@ -53,22 +73,29 @@ class Parameter:
         """``d value / d s`` at ``s`` (converts scaled standard errors to the key's units)."""
         return self.value(s) * np.log(self.hi / self.lo) if self.log else self.hi - self.lo
 
-    @property
-    def unit(self) -> str:
-        return _key(self.key).unit
+
+def _schema(processes: dict | None) -> dict:
+    return build_schema({**PROCESSES, **processes}) if processes else SCHEMA
 
 
-def _key(dotted: str) -> Key:
+def _key(dotted: str, processes: dict | None = None) -> Key:
     sec, _, name = dotted.partition(".")
-    decl = SCHEMA.get(sec)
+    decl = _schema(processes).get(sec)
     if not isinstance(decl, dict) or not isinstance(decl.get(name), Key):
         raise CalibrationError(f"--fit {dotted!r}: not a key of the beach scene schema (section.key, e.g. "
                                f"transport.restoring_rate)")
     return decl[name]
 
 
-def parse_parameter(spec: str) -> Parameter:
+def parse_parameter(spec: str, processes: dict | None = None) -> Parameter:
     """``"transport.restoring_rate=1:20"`` -> :class:`Parameter`; the range must be inside the key's allowed one.
+
+    Parameters
+    ----------
+    spec : str
+        ``KEY=LO:HI``.
+    processes : dict, optional
+        User process classes (name -> class) whose sections' keys may be fitted too.
 
     Raises
     ------
@@ -79,7 +106,7 @@ def parse_parameter(spec: str) -> Parameter:
         raise CalibrationError(f"--fit {spec!r}: expected KEY=LO:HI, e.g. transport.restoring_rate=1:20")
     key, _, rng = spec.partition("=")
     key = key.strip()
-    k = _key(key)
+    k = _key(key, processes)
     if k.type != "float":
         raise CalibrationError(f"--fit {spec!r}: {key} is a {k.type} key; only float keys can be fitted")
     a, _, b = rng.partition(":")
@@ -91,12 +118,12 @@ def parse_parameter(spec: str) -> Parameter:
         raise CalibrationError(f"--fit {spec!r}: need finite LO < HI; got {lo!r}, {hi!r}")
     for v in (lo, hi):
         k.check(v, key, f"--fit {spec!r}")
-    return Parameter(key, lo, hi)
+    return Parameter(key, lo, hi, k.unit)
 
 
-def check_parameters(params) -> list[Parameter]:
-    """A non-empty list of distinct parameters (strings are parsed)."""
-    out = [parse_parameter(p) if isinstance(p, str) else p for p in params]
+def check_parameters(params, processes: dict | None = None) -> list[Parameter]:
+    """A non-empty list of distinct parameters (strings are parsed, with the keys of ``processes`` too)."""
+    out = [parse_parameter(p, processes) if isinstance(p, str) else p for p in params]
     if not out:
         raise CalibrationError("nothing to fit: give at least one --fit KEY=LO:HI")
     keys = [p.key for p in out]

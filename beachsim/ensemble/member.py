@@ -135,7 +135,8 @@ class MemberResult:
         return self.status == "completed"
 
 
-def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce=None) -> MemberResult:
+def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce=None,
+               final_pebbles: bool = False) -> MemberResult:
     """Run one member (on a worker); a scientific failure is returned, not raised.
 
     Parameters
@@ -149,6 +150,11 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
     reduce : callable, optional
         Without ``store``: ``reduce(dataset)`` is computed on the worker and
         returned as ``value`` instead of the dataset (e.g. a misfit).
+    final_pebbles : bool
+        Call ``reduce(dataset, pebbles)`` instead, with ``pebbles`` the final
+        per-pebble state ``Beach.pebbles()`` (a dict of arrays: ``x``,
+        ``u1``, ``u2``, ``u3``, ``cell``, ...), for a reduction that needs
+        more than the output (calibration's pebble samples).
 
     Returns
     -------
@@ -156,6 +162,8 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
         ``status = "failed"`` with the message for any ``Exception`` the run
         raises (a too-large step, a user process error); the other members go on.
     """
+    if final_pebbles and reduce is None:
+        raise ValueError("final_pebbles=True: give the reduce(dataset, pebbles) that reads them")
     seed = int(task.config["seed"])
     t0 = time.perf_counter()
     try:
@@ -165,7 +173,10 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
             raise RuntimeError(f"run ended with run_status = {ds.attrs.get('run_status')!r}")
         if times is not None and not np.array_equal(ds.time.values, np.asarray(times)):
             raise RuntimeError("the member's output times differ from the ensemble store's")
-        value = ds if reduce is None else reduce(ds)
+        if reduce is None:
+            value = ds
+        else:
+            value = reduce(ds, beach.pebbles()) if final_pebbles else reduce(ds)
         seconds = time.perf_counter() - t0
     except Exception as e:  # noqa: BLE001 - a failed member is data, not a crash of the ensemble
         msg = f"{type(e).__name__}: {' '.join(str(e).split())}"

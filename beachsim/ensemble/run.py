@@ -183,8 +183,9 @@ def _lost(task: MemberTask, err: BaseException, store: str | None) -> MemberResu
 
 
 def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None, scheduler: str | None = None,
-             workers: int | None = None, reduce: Callable | None = None, processes: dict | None = None,
-             hooks: Sequence = (), progress: Callable | None = None) -> list[MemberResult]:
+             workers: int | None = None, reduce: Callable | None = None, final_pebbles: bool = False,
+             processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
+             name: str | None = None) -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -202,27 +203,50 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         Where to run (see :func:`run`).
     reduce : callable, optional
         ``reduce(dataset) -> object``, computed on the worker; its result is
-        returned as ``value`` instead of the dataset (keep what travels back small).
+        returned as ``value`` instead of the dataset (keep what travels back
+        small). It must be picklable (a module-level function, or a
+        ``functools.partial`` of one).
+    final_pebbles : bool
+        Call ``reduce(dataset, pebbles)`` instead, with the member's final
+        pebbles ``Beach.pebbles()`` (a dict of per-pebble arrays); what
+        calibration's pebble samples read.
     processes, hooks, progress
         As for :func:`run`.
+    name : str, optional
+        The scene's name in error messages and each member's ``source``
+        when ``scene`` is a mapping (default: a Scene's name, else ``"scene"``).
 
     Returns
     -------
     list of MemberResult
         In the order of ``members``; ``status`` ``"completed"`` (``value`` the
         dataset or ``reduce``'s result) or ``"failed"`` (``message``).
+
+    Raises
+    ------
+    ScenarioError
+        An invalid member (override or seed); nothing runs.
+    ValueError
+        ``scene`` is not a beach scene, or ``final_pebbles`` without ``reduce``.
     """
+    if final_pebbles and reduce is None:
+        raise ValueError("final_pebbles=True: give the reduce(dataset, pebbles) that reads them")
     base = scene.path if isinstance(scene, Scene) and scene.path is not None else \
         (dict(scene.config) if isinstance(scene, Scene) else scene)
     common = list(scene.overrides) if isinstance(scene, Scene) and scene.path is not None else []
     procs = processes if processes is not None else (scene.processes if isinstance(scene, Scene) else None)
+    if name is None and isinstance(scene, Scene) and scene.path is None:
+        name = scene.name
     tasks = []
     packed, packed_hooks = pack_processes(dict(procs or {})), pack_processes(tuple(hooks))
     for n, (ovs, seed) in enumerate(members):
-        sc = load_scene(base, common + list(ovs), seed=int(seed), processes=procs)
+        if isinstance(ovs, str):
+            raise ValueError(f"members[{n}]: the overrides must be a list of KEY=VALUE strings; got the string "
+                             f"{ovs!r}")
+        sc = load_scene(base, common + list(ovs), seed=int(seed), processes=procs, name=name)
         if sc.kind != "beach":
             raise ValueError(f"{sc.path or sc.name}: evaluate runs beach scenes; this is a {sc.kind} scene")
         tasks.append(MemberTask(case=0, member=n, config=sc.config, source=str(sc.path or sc.name),
                                 processes=packed, hooks=packed_hooks))
     with open_client(scheduler, workers, client=client) as c:
-        return _submit_and_wait(c, tasks, len(tasks), 0, progress, reduce=reduce)
+        return _submit_and_wait(c, tasks, len(tasks), 0, progress, reduce=reduce, final_pebbles=final_pebbles)

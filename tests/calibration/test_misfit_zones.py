@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from beachsim.calibration import CalibrationResult, Parameter
-from beachsim.calibration.members import run_member
 from beachsim.calibration.misfit import Misfit
 from beachsim.observations import Targets, ZINGG_NAMES, Zone
 from beachsim.plots.calibration import calibration_figure
+from twins import reduced
 
 SCENE = {"processes": ["transport", "abrasion"], "domain": {"length": 6.0, "n_cells": 6},
          "initial": {"count": 600, "length": 40.0}, "time": {"dt": 0.05, "t_end": 0.5}}
@@ -24,7 +24,7 @@ def test_the_models_own_summaries_have_zero_misfit():
     zones = [Zone(0.0, 3.0), Zone(3.0, None)]
     probe = Misfit(_targets(zones, [(0.3, 0.6)] * 2, [(0.25,) * 4] * 2,
                             {"x": [2.5, 4.5], "value": [1.0, 1.0], "uncertainty": [1.0, 1.0]}), 6.0, 6)
-    members = [run_member(SCENE, {}, s, probe.plan) for s in (1, 2)]
+    members = [reduced(SCENE, s, probe.plan) for s in (1, 2)]
     m = probe.model_summaries(members)
     prof = {"x": [2.5, 4.5], "value": list(m[:2]), "uncertainty": [1.0, 1.0]}
     own = _targets(zones, [m[2:4], m[4:6]], [m[6:10], m[10:14]], prof)
@@ -32,12 +32,12 @@ def test_the_models_own_summaries_have_zero_misfit():
     assert mf(members) == pytest.approx(0.0, abs=1e-20)
     # the zones differ (coarse pebbles landward), so swapping them is a misfit
     swapped = Misfit(_targets(zones[::-1], [m[2:4], m[4:6]], [m[6:10], m[10:14]], prof), 6.0, 6)
-    assert swapped([run_member(SCENE, {}, s, swapped.plan) for s in (1, 2)]) > 1.0
+    assert swapped([reduced(SCENE, s, swapped.plan) for s in (1, 2)]) > 1.0
     np.testing.assert_allclose(np.sum(m[6:10]), 1.0)
     assert m[1] > m[0]  # mean length grows up the beach
     # a station whose cell is empty in the model costs EMPTY_PENALTY, never a NaN
     empty = Misfit(_targets([], [], [], {"x": [0.5], "value": [20.0], "uncertainty": [1.0]}), 6.0, 6)
-    mem = [run_member(SCENE, {}, s, empty.plan) for s in (1, 2)]
+    mem = [reduced(SCENE, s, empty.plan) for s in (1, 2)]
     assert np.isnan(empty.model_summaries(mem)[0]) and empty(mem) == pytest.approx(1000.0)
 
 
@@ -46,7 +46,7 @@ def test_calibration_figure_draws_every_kind_of_target():
     t = _targets(zones, [(0.3, 0.6)] * 2, [(0.25,) * 4] * 2,
                  {"x": [2.5, 4.5], "value": [20.0, 60.0], "uncertainty": [1.0, 1.0]})
     mf = Misfit(t, 6.0, 6)
-    members = [run_member(SCENE, {}, s, mf.plan) for s in (1, 2)]
+    members = [reduced(SCENE, s, mf.plan) for s in (1, 2)]
     mf.set_noise([members])
     p = Parameter("transport.restoring_rate", 1.0, 10.0)
     hist = [{"phase": ph, p.key: 3.0, "misfit": j} for ph, j in (("design", 9.0), ("search", 4.0), ("estimate", 3.0))]

@@ -15,12 +15,15 @@ distribution measurably.
 """
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from beachsim.beach import Beach
 from beachsim.box.analysis import critical_friction
 from beachsim.calibration import sample_pebbles
-from beachsim.calibration.members import member_config
+from beachsim.calibration.members import member_scene, reduce_run
+from beachsim.ensemble.member import MemberTask, run_member
 from beachsim.observations import PebbleSample
 
 L = 10.0
@@ -55,7 +58,8 @@ def joint_scene(count: int = 2000) -> dict:
 
 def observe(scene: dict, seed: int, n: int, stations=STATIONS) -> PebbleSample:
     """The field sample of one run of ``scene`` with ``seed``: ``n`` pebbles at each station (None: whole beach)."""
-    cfg = member_config(scene, {}, seed)
+    cfg = member_scene(scene)
+    cfg["seed"] = seed
     b = Beach(cfg)
     b.run()
     p = b.pebbles()
@@ -71,3 +75,14 @@ def observe(scene: dict, seed: int, n: int, stations=STATIONS) -> PebbleSample:
              for x in stations]
     cat = {k: np.concatenate([getattr(q, k) for q in parts]) for k in ("long", "intermediate", "short", "x", "time")}
     return PebbleSample(**cat, lithology=[""] * cat["long"].size, source="<twin>")
+
+
+def reduced(scene: dict, seed: int, plan) -> dict:
+    """One calibration member of ``scene`` with ``seed``, run here by the ensemble's member runner and reduced
+    for the misfit's ``plan`` (what a worker returns to :func:`beachsim.calibration.calibrate`)."""
+    cfg = member_scene(scene)
+    cfg["seed"] = seed
+    r = run_member(MemberTask(case=0, member=0, config=cfg), reduce=partial(reduce_run, plan=plan),
+                   final_pebbles=True)
+    assert r.ok, r.message
+    return r.value
