@@ -18,7 +18,7 @@
     beachsim calibrate SCENE --observed OBS --fit KEY=LO:HI [...] [--members M] [--seed S] [--workers W]
     beachsim pde --axes A1 A2 A3 (--abrader Z1 Z2 Z3 | --b B --c C) [...]
 
-``run``, ``validate`` and ``schema`` take ``--process MODULE:CLASS`` (repeatable):
+``run``, ``validate``, ``ensemble``, ``calibrate`` and ``schema`` take ``--process MODULE:CLASS`` (repeatable):
 a user process class, which the scene may then list with its own section.
 
 Exit codes: 0 success, 2 invalid input (scene, override, file, output path,
@@ -187,6 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="use beach runs even when a dominant ratio alone allows the fixed-point fast path")
     ca.add_argument("--out", help="output directory (default outputs/calibrate_<scene>)")
     ca.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scene key (repeatable)")
+    add_process(ca)
     ca.set_defaults(func=field_commands.cmd_calibrate)
 
     s = sub.add_parser("schema", help="print the scene schema as Markdown")

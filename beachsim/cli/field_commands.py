@@ -7,6 +7,7 @@ from pathlib import Path
 from beachsim.beach import open_output
 from beachsim.calibration import CalibrationError, calibrate, fit_fixed_point, sample_output, write_results
 from beachsim.cli.commands import EXIT_OK, InvalidInput, _open_checked
+from beachsim.cli.plugins import user_processes
 from beachsim.observations import ObservationError, read_pebbles, read_targets, write_pebbles
 from beachsim.plots.calibration import calibration_figure, fixed_point_figure, sample_figure
 from beachsim.scenes import load_scene
@@ -63,8 +64,10 @@ def _read_observed(path: str):
 
 
 def cmd_calibrate(args) -> int:
-    """Fit scene keys to field observations (issue 15)."""
-    sc = load_scene(args.scene, args.set or [])  # --seed is the members' root, not the scene's seed
+    """Fit scene keys to field observations (issue 15); ``--process`` adds user process classes."""
+    procs = user_processes(getattr(args, "process", None))
+    # --seed is the members' root, not the scene's seed
+    sc = load_scene(args.scene, args.set or [], processes=procs)
     if sc.kind != "beach":
         raise InvalidInput(f"{sc.name}: calibrate needs a beach scene; this is a {sc.kind!r} experiment scene")
     obs = _read_observed(args.observed)
@@ -79,7 +82,8 @@ def cmd_calibrate(args) -> int:
             r = fit_fixed_point(obs, sc.config["friction"]["law"], sc.config)
         else:
             r = calibrate(sc.config, obs, fit, members=args.members, seed=args.seed, scheduler=args.scheduler,
-                          workers=args.workers, maxfev=args.maxfev, source=str(sc.path or sc.name))
+                          workers=args.workers, maxfev=args.maxfev, source=str(sc.path or sc.name),
+                          processes=procs)
     except CalibrationError as e:
         raise InvalidInput(str(e)) from e
     paths = write_results(r, out, sc.name)
@@ -101,4 +105,7 @@ def cmd_calibrate(args) -> int:
         print(f"  misfit J = {r.misfit:.2f} over {r.n_terms} compared numbers")
     for n in r.notes:
         print(f"  note: {n}")
+    if procs and "scene" in paths:
+        again = " ".join(f"--process {spec}" for spec in args.process)
+        print(f"  note: run the fitted scene with its user processes: beachsim run {paths['scene']} {again}")
     return EXIT_OK

@@ -10,6 +10,10 @@ from beachsim.box.analysis import critical_friction, self_dual_field_kernel
 from beachsim.box.friction import law_code
 from beachsim.calibration import CalibrationError, fit_fixed_point, parse_parameter, sample_output, scene_toml
 from beachsim.calibration import curvature as cv
+from beachsim.calibration import Parameter, calibrate
+from beachsim.calibration.fit import process_sections
+from beachsim.calibration.members import candidate_overrides, member_scene
+from beachsim.beach.processes import PROCESSES
 from beachsim.calibration.misfit import Misfit
 from beachsim.observations import Targets, Zone
 from beachsim.scenes import load_scene
@@ -142,3 +146,44 @@ def test_misfit_rejects_stations_beyond_the_domain():
     t = Targets(profile={"x": [50.0], "value": [2.0], "uncertainty": [1.0]}, source="obs.toml")
     with pytest.raises(CalibrationError, match="obs.toml: size_profile.x"):
         Misfit(t, 30.0, 30)
+
+
+@given(st.floats(min_value=0.0, max_value=1e6, allow_nan=False, allow_infinity=False, allow_subnormal=True))
+def test_candidate_values_reach_the_member_bit_for_bit(v):
+    """A candidate's value travels to its member as a ``--set`` override (through evaluate): it must read back
+    exactly, or calibration would run another point than the one it records."""
+    (ov,) = candidate_overrides({"transport.shape_drift": v})
+    cfg = load_scene(member_scene(load_scene("combined").config), [ov], seed=3).config
+    assert cfg["transport"]["shape_drift"] == v and np.float64(cfg["transport"]["shape_drift"]).tobytes() == \
+        np.float64(v).tobytes()
+
+
+def _float_keys(cls):
+    return [k for k, decl in cls.parameters.items() if decl.type == "float"]
+
+
+@pytest.mark.parametrize("name", [n for n, c in PROCESSES.items() if _float_keys(c) and n != "transport"])
+def test_fitting_a_key_of_a_process_the_scene_does_not_run_is_refused(name):
+    """Every shipped process section counts (derived from the declarations, not a list): none of the
+    processes is in this scene's list, so fitting any of their keys is an error before anything runs."""
+    cls = PROCESSES[name]
+    obs = Targets(profile={"x": [1.0], "value": [20.0], "uncertainty": [1.0]}, source="p.toml")
+    scene = {"processes": ["transport"], "domain": {"length": 4.0, "n_cells": 4}}
+    key = f"{cls.section}.{_float_keys(cls)[0]}"
+    with pytest.raises(CalibrationError, match=f"--fit {key}: the scene does not run the '{name}' process"):
+        calibrate(scene, obs, [Parameter(key, 0.1, 0.2)], client=object())
+    assert process_sections()[cls.section] == name
+
+
+def test_a_user_process_section_can_be_fitted_only_with_its_class():
+    from user_drift import Drift
+
+    with pytest.raises(CalibrationError, match="not a key of the beach scene schema"):
+        parse_parameter("drift.speed=0:2")
+    p = parse_parameter("drift.speed=0:2", {"drift": Drift})
+    assert (p.key, p.lo, p.hi, p.unit) == ("drift.speed", 0.0, 2.0, "m per time unit")
+    assert process_sections({"drift": Drift})["drift"] == "drift" and "drift" not in process_sections()
+    obs = Targets(profile={"x": [1.0], "value": [20.0], "uncertainty": [1.0]}, source="p.toml")
+    scene = {"processes": ["transport"], "domain": {"length": 4.0, "n_cells": 4}}
+    with pytest.raises(CalibrationError, match="the scene does not run the 'drift' process"):
+        calibrate(scene, obs, ["drift.speed=0:2"], processes={"drift": Drift}, client=object())
