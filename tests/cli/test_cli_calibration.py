@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,6 +34,11 @@ output_every = 10
 [output]
 snapshot_times = [1.5]
 """
+
+#: a user process in a file of the calibration tests (a landward drift with its own [drift] section)
+DRIFT = f"{Path(__file__).resolve().parents[1] / 'calibration' / 'user_drift.py'}:Drift"
+#: the twin's true drift speed: equilibria 0.6 / k = 0.3 m landward of the transport's own (a third of a cell)
+DRIFT_TRUE = 0.6
 
 WALD = """[[dominant_ratio]]
 y1 = 0.43
@@ -112,8 +118,42 @@ def test_calibrate_general_path_on_one_worker(tmp_path, scene, capsys):
     assert (fit_dir / "calibration.png").is_file()
 
 
+@pytest.mark.parametrize("obs_seed, fit_seed", [(11, 4), (12, 5)])
+def test_calibrate_fits_a_user_process_key(tmp_path, capsys, obs_seed, fit_seed):
+    """``--process FILE.py:Class``: the scene lists the user's process, its key is fitted on the workers
+    (which load the file again) and the truth is recovered within 3 sigma, as for a shipped key."""
+    scene = tmp_path / "drift.toml"
+    scene.write_text(SCENE.replace('processes = ["transport"]', 'processes = ["transport", "drift"]')
+                     + f"[drift]\nspeed = {DRIFT_TRUE}\n")
+    out = tmp_path / "drift.nc"
+    assert main(["run", str(scene), "--process", DRIFT, "--out", str(out), "--quiet", "--seed", str(obs_seed)]) == 0
+    csv = tmp_path / "field.csv"
+    assert main(["sample", str(out), *sum((["--at", f"x={x},t=1.5"] for x in (0.5, 2.5, 4.5, 6.5, 8.5)), []),
+                 "--n", "80", "--out", str(csv)]) == 0
+    capsys.readouterr()
+    fit_dir = tmp_path / "fit"
+    # without the class the scene (it lists "drift") is refused before anything runs
+    assert main(["calibrate", str(scene), "--observed", str(csv), "--fit", "drift.speed=0:2", "--workers", "1",
+                 "--out", str(fit_dir)]) == 2
+    assert "drift" in capsys.readouterr().err and not fit_dir.exists()
+    assert main(["calibrate", str(scene), "--process", DRIFT, "--observed", str(csv), "--fit", "drift.speed=0:2",
+                 "--workers", "1", "--out", str(fit_dir), "--seed", str(fit_seed)]) == 0
+    text = capsys.readouterr().out
+    p = json.loads((fit_dir / "fit.json").read_text())["parameters"][0]
+    assert p["key"] == "drift.speed" and p["identifiable"], p
+    assert abs(p["value"] - DRIFT_TRUE) <= 3 * p["std"], p
+    assert "m per time unit" in text and f"--process {DRIFT}" in text
+    from beachsim.cli.plugins import user_processes
+
+    fitted = load_scene(str(fit_dir / "drift_fitted.toml"), processes=user_processes([DRIFT])).config
+    assert fitted["drift"]["speed"] == pytest.approx(p["value"]) and "drift" in fitted["processes"]
+
+
 @pytest.mark.parametrize("args, needle", [
     (["--fit", "transport.restoring_rate=5:1"], "LO < HI"),
+    (["--fit", "drift.speed=0:1"], "not a key of the beach scene schema"),
+    (["--process", DRIFT, "--fit", "drift.speed=0:1"], "does not run the 'drift' process"),
+    (["--process", "no_such_file.py:Drift", "--fit", "transport.restoring_rate=1:5"], "no such file"),
     (["--fit", "friction.nu_s=1:2"], "does not run the 'friction' process"),
     (["--fit", "transport.restoring_rate=1:5", "--members", "1"], "members: 1"),
     ([], "nothing to fit"),
