@@ -62,10 +62,6 @@ class Plan:
         cfg["seed"] = int(self.seeds[member])
         return cfg
 
-    def member_overrides(self, case: int) -> list[str]:
-        """The ``--set`` overrides that make a single run of case ``case`` (common ones first)."""
-        return list(self.scene.overrides) + list(self.cases[case].overrides)
-
     def fingerprint(self) -> str:
         """A hash of everything that determines the members' output (configurations, seeds)."""
         blob = json.dumps({"configs": self.configs, "seeds": [int(s) for s in self.seeds],

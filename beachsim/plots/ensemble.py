@@ -139,8 +139,3 @@ def ensemble_figures(ds: xr.Dataset) -> dict[str, Figure]:
     if {"mean_y1", "mean_y2", "count"} <= set(ds.data_vars) and not np.isnan(case_fixed_points(ds)).all():
         figs["ensemble_fixed_point_distance"] = ensemble_fixed_point_distance(ds)
     return figs
-
-
-def sweep_of(ds: xr.Dataset) -> dict:
-    """The swept keys and their values stored in an ensemble dataset."""
-    return json.loads(ds.attrs.get("sweep_json", "{}"))

@@ -18,7 +18,8 @@ from beachsim import ensemble
 from beachsim.cli.app import main
 from beachsim.ensemble import store as st
 from beachsim.ensemble.member import MemberTask, run_member
-from beachsim.beach import open_output
+from beachsim.beach import Beach, open_output
+from beachsim.scenes import load_scene
 
 SMALL = ["initial.count=400", "domain.n_cells=10", "time.t_end=0.2", "time.output_every=5",
          "output.snapshot_times=[0.0, 0.1]"]
@@ -180,6 +181,25 @@ def test_evaluate_members_in_memory(client):
     assert [r.status for r in res] == ["completed", "failed", "completed"]
     assert res[0].value == res[2].value and np.isfinite(res[0].value)
     assert "max_substeps" in res[1].message
+
+
+def test_evaluate_reduce_reads_the_final_pebbles(client):
+    """``final_pebbles=True``: the worker's reduce gets the member's final pebbles, the same bit for bit as a
+    single run's ``Beach.pebbles()`` (what calibration's pebble samples compare with)."""
+    res = ensemble.evaluate("combined", [(SMALL, 5), (SMALL, 6)], client=client, final_pebbles=True,
+                            reduce=lambda ds, p: (p["x"], p["u3"], int(ds["count"].isel(time=-1).sum())))
+    assert [r.status for r in res] == ["completed", "completed"]
+    for r, seed in zip(res, (5, 6)):
+        b = Beach(load_scene("combined", SMALL, seed=seed).config)
+        b.run()
+        one = b.pebbles()
+        x, u3, count = r.value
+        assert np.array_equal(x, one["x"]) and np.array_equal(u3, one["u3"]) and count == x.size
+    assert not np.array_equal(res[0].value[1], res[1].value[1])  # two seeds, two beaches
+    with pytest.raises(ValueError, match="final_pebbles=True: give the reduce"):
+        ensemble.evaluate("combined", [(SMALL, 5)], client=client, final_pebbles=True)
+    with pytest.raises(ValueError, match="members\\[0\\]: the overrides must be a list"):
+        ensemble.evaluate("combined", [("initial.count=400", 5)], client=client)
 
 
 def test_plot_ensemble_store(reference, tmp_path):
