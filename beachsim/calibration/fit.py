@@ -39,6 +39,7 @@ between nearby candidates are not swamped by Monte Carlo noise.
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -102,9 +103,9 @@ class CalibrationResult:
 class _Evaluator:
     """Candidates -> misfits through dask, with a cache and a history."""
 
-    def __init__(self, client, config, params, misfit, seeds, processes=None, source="scene"):
+    def __init__(self, client, config, params, misfit, seeds, processes=None, source="scene", resume=None):
         self.client, self.config, self.params, self.misfit = client, config, params, misfit
-        self.processes, self.source = processes, source
+        self.processes, self.source, self.resume = processes, source, resume
         self.seeds = [int(s) for s in seeds]
         self.cache: dict[tuple, list] = {}
         self.history: list[dict] = []
@@ -119,7 +120,8 @@ class _Evaluator:
         todo = list(dict.fromkeys(k for k in keys if k not in self.cache))
         if todo:
             res = evaluate_candidates(self.client, self.config, [self._values(k) for k in todo], self.seeds,
-                                      self.misfit.plan, processes=self.processes, source=self.source)
+                                      self.misfit.plan, processes=self.processes, source=self.source,
+                                      resume=self.resume)
             self.n_runs += len(todo) * len(self.seeds)
             for k, r in zip(todo, res):
                 self.cache[k] = r
@@ -162,7 +164,8 @@ def _design(d: int, seed: int) -> np.ndarray:
 
 def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, client=None,
               scheduler: str | None = None, workers: int | None = None, maxfev: int = 60,
-              source: str = "<scene>", processes: dict | None = None) -> CalibrationResult:
+              source: str = "<scene>", processes: dict | None = None,
+              resume: str | os.PathLike | None = None) -> CalibrationResult:
     """Fit scene keys to observations with beach runs on dask (module docstring).
 
     Parameters
@@ -187,6 +190,14 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
         User process classes (name -> class) the scene may list, as for
         :class:`beachsim.beach.Beach`; they travel to the workers as in
         :func:`beachsim.ensemble.evaluate`.
+    resume : path, optional
+        A directory that keeps every finished member (``evaluate(...,
+        resume=)``). A calibration started again with the same arguments
+        and directory retraces the same candidates (the design, Nelder-Mead
+        and the stencil are deterministic given the misfits) and runs only
+        the members not found there: its result is bit for bit the one an
+        uninterrupted calibration gives. ``n_runs`` still counts every
+        member the calibration used.
 
     Returns
     -------
@@ -222,7 +233,7 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
     seeds = member_seeds(seed, members)
     d = len(params)
     with open_client(scheduler, workers, client=client) as c:
-        ev = _Evaluator(c, cfg, params, misfit, seeds, processes, source)
+        ev = _Evaluator(c, cfg, params, misfit, seeds, processes, source, resume)
         design = _design(d, seed)
         mem = ev.members(design)
         misfit.set_noise(mem)

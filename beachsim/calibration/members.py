@@ -111,7 +111,7 @@ def reduce_run(ds, pebbles: dict, plan: Plan) -> dict:
 
 
 def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, plan: Plan, *,
-                        processes: dict | None = None, source: str = "scene") -> list[list[dict]]:
+                        processes: dict | None = None, source: str = "scene", resume=None) -> list[list[dict]]:
     """Run every candidate's members at once with :func:`beachsim.ensemble.evaluate` and reduce them.
 
     Parameters
@@ -130,6 +130,9 @@ def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, pla
         User process classes (name -> class) the scene lists.
     source : str
         The scene's name in error messages.
+    resume : path, optional
+        A directory of finished members (``evaluate(..., resume=)``): those
+        found there are not run again.
 
     Returns
     -------
@@ -144,7 +147,7 @@ def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, pla
     seeds = [int(s) for s in seeds]
     members = [(candidate_overrides(v), s) for v in candidates for s in seeds]
     res = evaluate(member_scene(config), members, client=client, reduce=partial(reduce_run, plan=plan),
-                   final_pebbles=True, processes=processes, name=source)
+                   final_pebbles=True, processes=processes, name=source, resume=resume)
     m = len(seeds)
     out = []
     for i, values in enumerate(candidates):

@@ -1,6 +1,7 @@
 """``beachsim sample`` and ``beachsim calibrate``: model and field data in one format (issue 15)."""
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
@@ -11,6 +12,10 @@ from beachsim.cli.plugins import user_processes
 from beachsim.observations import ObservationError, read_pebbles, read_targets, write_pebbles
 from beachsim.plots.calibration import calibration_figure, fixed_point_figure, sample_figure
 from beachsim.scenes import load_scene
+
+#: the directory of ``--out`` that keeps a calibration's finished members until it completes
+MEMBERS_PART = "members.part"
+
 
 def _parse_at(spec: str) -> tuple[float, float]:
     """``"x=5,t=4"`` -> (5.0, 4.0)."""
@@ -77,15 +82,20 @@ def cmd_calibrate(args) -> int:
     fast = (not args.general and getattr(obs, "only_ratio", False)
             and keys <= {"friction.nu_s", "friction.nu_r"} and "friction" in sc.config["processes"])
     t0 = time.monotonic()
+    kept = out / MEMBERS_PART  # finished members of an interrupted calibration: a rerun resumes from them
     try:
         if fast:
             r = fit_fixed_point(obs, sc.config["friction"]["law"], sc.config)
         else:
+            found = len(list(kept.glob("member-*.pkl"))) if kept.is_dir() else 0
+            if found:
+                print(f"resuming from {kept}: {found} finished member(s) kept", flush=True)
             r = calibrate(sc.config, obs, fit, members=args.members, seed=args.seed, scheduler=args.scheduler,
                           workers=args.workers, maxfev=args.maxfev, source=str(sc.path or sc.name),
-                          processes=procs)
+                          processes=procs, resume=kept)
     except CalibrationError as e:
         raise InvalidInput(str(e)) from e
+    shutil.rmtree(kept, ignore_errors=True)
     paths = write_results(r, out, sc.name)
     if fast:
         _, y, sd = obs.ratios[0]

@@ -4,11 +4,17 @@
 call for code that drives many small batches of members (calibration): a
 list of ``(overrides, seed)`` members evaluated on a client, results back in
 the order given. Both run each member as an ordinary
-``Beach(config).run()`` (:func:`beachsim.ensemble.member.run_member`).
+``Beach(config).run()`` (:func:`beachsim.ensemble.member.run_member`), and
+both resume: ``run`` from its store, ``evaluate`` from a directory of
+finished members (``resume=``).
 """
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import os
+import pickle
 import tempfile
 import uuid
 from collections.abc import Callable, Iterable, Sequence
@@ -147,8 +153,11 @@ def _task(plan: Plan, case: int, member: int, processes: bytes, hooks: bytes) ->
                       processes=processes, hooks=hooks)
 
 
-def _submit_and_wait(client, tasks, total, done, progress, **kw) -> list[MemberResult]:
-    """Submit member tasks, report progress as they finish, and return results in the order of ``tasks``."""
+def _submit_and_wait(client, tasks, total, done, progress, on_result=None, **kw) -> list[MemberResult]:
+    """Submit member tasks, report progress as they finish, and return results in the order of ``tasks``.
+
+    ``on_result(n, result)`` is called on the driver as task ``n`` finishes.
+    """
     from distributed import as_completed
 
     if progress is not None:
@@ -165,6 +174,8 @@ def _submit_and_wait(client, tasks, total, done, progress, **kw) -> list[MemberR
                 results[n] = fut.result()
             except Exception as e:  # noqa: BLE001 - e.g. KilledWorker: the member crashed every worker it ran on
                 results[n] = _lost(tasks[n], e, kw.get("store"))
+            if on_result is not None:
+                on_result(n, results[n])
             done += 1
             if progress is not None:
                 progress(done, total)
@@ -185,7 +196,7 @@ def _lost(task: MemberTask, err: BaseException, store: str | None) -> MemberResu
 def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None, scheduler: str | None = None,
              workers: int | None = None, reduce: Callable | None = None, final_pebbles: bool = False,
              processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
-             name: str | None = None) -> list[MemberResult]:
+             name: str | None = None, resume: str | os.PathLike | None = None) -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -215,6 +226,14 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     name : str, optional
         The scene's name in error messages and each member's ``source``
         when ``scene`` is a mapping (default: a Scene's name, else ``"scene"``).
+    resume : path, optional
+        A directory (created if needed) that keeps every completed member's
+        result, one pickle file per member named by a hash of what
+        determines it (its configuration with the seed, the user processes,
+        ``reduce`` and ``final_pebbles``). A member found there is not run
+        again: its stored result is returned (bit for bit the same), and
+        ``progress`` starts at the number found. Failed members are run
+        again. Only resume a directory you wrote (pickles execute code when loaded).
 
     Returns
     -------
@@ -248,5 +267,63 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
             raise ValueError(f"{sc.path or sc.name}: evaluate runs beach scenes; this is a {sc.kind} scene")
         tasks.append(MemberTask(case=0, member=n, config=sc.config, source=str(sc.path or sc.name),
                                 processes=packed, hooks=packed_hooks))
-    with open_client(scheduler, workers, client=client) as c:
-        return _submit_and_wait(c, tasks, len(tasks), 0, progress, reduce=reduce, final_pebbles=final_pebbles)
+    out: list[MemberResult | None] = [None] * len(tasks)
+    paths = [None] * len(tasks)
+    if resume is not None:
+        folder = Path(resume)
+        folder.mkdir(parents=True, exist_ok=True)
+        salt = _fingerprint((reduce, bool(final_pebbles)))
+        for n, t in enumerate(tasks):
+            paths[n] = folder / f"member-{_member_key(t, salt)}.pkl"
+            kept = _read_kept(paths[n])
+            if kept is not None:
+                out[n] = dataclasses.replace(kept, case=t.case, member=t.member)
+    todo = [n for n, r in enumerate(out) if r is None]
+
+    def keep(i, result):
+        if paths[todo[i]] is not None and result.ok:
+            _write_kept(paths[todo[i]], result)
+
+    if todo:
+        with open_client(scheduler, workers, client=client) as c:
+            got = _submit_and_wait(c, [tasks[n] for n in todo], len(tasks), len(tasks) - len(todo), progress,
+                                   on_result=keep, reduce=reduce, final_pebbles=final_pebbles)
+        for n, r in zip(todo, got):
+            out[n] = r
+    elif progress is not None:
+        progress(len(tasks), len(tasks))
+    return out  # type: ignore[return-value]
+
+
+def _fingerprint(obj) -> str:
+    import cloudpickle
+
+    return hashlib.sha256(obj if isinstance(obj, bytes) else cloudpickle.dumps(obj)).hexdigest()
+
+
+def _member_key(task: MemberTask, salt: str) -> str:
+    """A hash of what determines a member's result: its configuration (seed included), user processes, reduction."""
+    blob = json.dumps(task.config, sort_keys=True, default=str) + _fingerprint(task.processes) + salt
+    return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+def _read_kept(path: Path) -> MemberResult | None:
+    """A member result kept by :func:`_write_kept`, or None (absent, or unreadable: a write cut short)."""
+    try:
+        with open(path, "rb") as f:
+            r = pickle.load(f)
+    except FileNotFoundError:
+        return None
+    except Exception:  # noqa: BLE001 - a truncated or foreign file: run the member again
+        return None
+    return r if isinstance(r, MemberResult) and r.ok else None
+
+
+def _write_kept(path: Path, result: MemberResult) -> None:
+    """Write ``result`` to ``path`` atomically (a file either holds a whole result or does not exist)."""
+    import cloudpickle
+
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
+    with open(tmp, "wb") as f:
+        cloudpickle.dump(result, f)
+    os.replace(tmp, path)

@@ -116,6 +116,7 @@ def test_calibrate_general_path_on_one_worker(tmp_path, scene, capsys):
     assert load_scene(str(fit_dir / "face_fitted.toml")).config["transport"]["restoring_rate"] == \
         pytest.approx(p["value"])
     assert (fit_dir / "calibration.png").is_file()
+    assert not (fit_dir / "members.part").exists()  # the kept members are removed once the fit is written
 
 
 @pytest.mark.parametrize("obs_seed, fit_seed", [(11, 4), (12, 5)])

@@ -202,6 +202,35 @@ def test_evaluate_reduce_reads_the_final_pebbles(client):
         ensemble.evaluate("combined", [("initial.count=400", 5)], client=client)
 
 
+def _last_mean(ds):
+    return ds.mean_length.isel(time=-1).values
+
+
+def test_evaluate_resumes_from_its_directory(client, tmp_path):
+    """``resume=``: finished members are kept and not run again (progress starts at their count); a failed
+    member, another seed or another reduction runs; kept results are the same bit for bit."""
+    members = [(SMALL, 5), (SMALL + ["abrasion.max_substeps=1"], 5), (SMALL, 6)]
+    seen = []
+    first = ensemble.evaluate("combined", members, client=client, reduce=_last_mean, resume=tmp_path / "kept",
+                              progress=lambda d, t: seen.append((d, t)))
+    assert [r.status for r in first] == ["completed", "failed", "completed"] and seen[0] == (0, 3)
+    assert len(list((tmp_path / "kept").glob("member-*.pkl"))) == 2  # the failed member is not kept
+    seen.clear()
+    again = ensemble.evaluate("combined", members[::-1], client=client, reduce=_last_mean, resume=tmp_path / "kept",
+                              progress=lambda d, t: seen.append((d, t)))
+    assert seen[0] == (2, 3)  # only the failed member ran again
+    assert [r.status for r in again] == ["completed", "failed", "completed"]
+    assert [r.member for r in again] == [0, 1, 2] and [r.seed for r in again] == [6, 5, 5]
+    assert np.array_equal(again[0].value, first[2].value, equal_nan=True)
+    assert np.array_equal(again[2].value, first[0].value, equal_nan=True)
+    seen.clear()
+    other = ensemble.evaluate("combined", [(SMALL, 5)], client=client, resume=tmp_path / "kept",
+                              reduce=lambda ds: float(ds.mean_length.isel(time=-1).mean()),
+                              progress=lambda d, t: seen.append((d, t)))
+    assert seen[0] == (0, 1) and other[0].ok  # another reduction: not the kept result
+    assert other[0].value == pytest.approx(float(np.nanmean(first[0].value)))
+
+
 def test_plot_ensemble_store(reference, tmp_path):
     assert main(["plot", str(reference), "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.glob("*.png"))
