@@ -312,9 +312,7 @@ def _read_kept(path: Path) -> MemberResult | None:
     try:
         with open(path, "rb") as f:
             r = pickle.load(f)
-    except FileNotFoundError:
-        return None
-    except Exception:  # noqa: BLE001 - a truncated or foreign file: run the member again
+    except Exception:  # noqa: BLE001 - absent, truncated or foreign: run the member again
         return None
     return r if isinstance(r, MemberResult) and r.ok else None
 
