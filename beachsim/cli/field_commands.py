@@ -95,6 +95,11 @@ def cmd_calibrate(args) -> int:
                           processes=procs, resume=kept)
     except CalibrationError as e:
         raise InvalidInput(str(e)) from e
+    except KeyboardInterrupt:
+        if kept.is_dir():
+            n = len(list(kept.glob("member-*.pkl")))
+            print(f"interrupted: {n} finished member(s) kept in {kept}; the same command resumes", flush=True)
+        raise
     shutil.rmtree(kept, ignore_errors=True)
     paths = write_results(r, out, sc.name)
     if fast:

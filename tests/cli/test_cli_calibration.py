@@ -172,3 +172,36 @@ def test_calibrate_bad_observation_file_exits_2(tmp_path, scene, capsys):
     assert main(["calibrate", str(scene), "--observed", str(obs), "--fit", "transport.restoring_rate=1:5"]) == 2
     assert "row 2" in capsys.readouterr().err
     assert main(["calibrate", str(scene), "--observed", str(tmp_path / "none.toml"), "--fit", "x.y=1:2"]) == 2
+
+
+def test_calibrate_interrupted_keeps_its_members_and_says_how_to_resume(tmp_path, scene, capsys, monkeypatch):
+    """Ctrl-C during a fit: the finished members stay in OUT/members.part, the command says so, and the next
+    run is told where they are (the exactness of resuming is tested in tests/calibration/test_twins.py)."""
+    import beachsim.cli.field_commands as fc
+    from beachsim.calibration import CalibrationError
+
+    calls = []
+
+    def interrupted(*args, resume=None, **kw):
+        calls.append(resume)
+        resume.mkdir(parents=True)
+        (resume / "member-0.pkl").write_bytes(b"")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(fc, "calibrate", interrupted)
+    obs = tmp_path / "p.toml"
+    obs.write_text("[size_profile]\nx = [1.0]\nvalue = [20.0]\nuncertainty = [1.0]\n")
+    args = ["calibrate", str(scene), "--observed", str(obs), "--fit", "transport.restoring_rate=1:5",
+            "--out", str(tmp_path / "o")]
+    assert main(args) == 1
+    kept = tmp_path / "o" / "members.part"
+    assert f"interrupted: 1 finished member(s) kept in {kept}" in capsys.readouterr().out and kept.is_dir()
+    def stops(*args, resume=None, **kw):
+        calls.append(resume)
+        raise CalibrationError("stopped by the test")
+
+    monkeypatch.setattr(fc, "calibrate", stops)
+    assert main(args) == 2
+    out, err = capsys.readouterr()
+    assert f"resuming from {kept}: 1 finished member(s) kept" in out and "stopped by the test" in err
+    assert calls == [kept, kept]
