@@ -1,15 +1,21 @@
 """``beachsim sample`` and ``beachsim calibrate``: model and field data in one format (issue 15)."""
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
 from beachsim.beach import open_output
 from beachsim.calibration import CalibrationError, calibrate, fit_fixed_point, sample_output, write_results
 from beachsim.cli.commands import EXIT_OK, InvalidInput, _open_checked
+from beachsim.cli.plugins import user_processes
 from beachsim.observations import ObservationError, read_pebbles, read_targets, write_pebbles
 from beachsim.plots.calibration import calibration_figure, fixed_point_figure, sample_figure
 from beachsim.scenes import load_scene
+
+#: the directory of ``--out`` that keeps a calibration's finished members until it completes
+MEMBERS_PART = "members.part"
+
 
 def _parse_at(spec: str) -> tuple[float, float]:
     """``"x=5,t=4"`` -> (5.0, 4.0)."""
@@ -63,8 +69,10 @@ def _read_observed(path: str):
 
 
 def cmd_calibrate(args) -> int:
-    """Fit scene keys to field observations (issue 15)."""
-    sc = load_scene(args.scene, args.set or [])  # --seed is the members' root, not the scene's seed
+    """Fit scene keys to field observations (issue 15); ``--process`` adds user process classes."""
+    procs = user_processes(getattr(args, "process", None))
+    # --seed is the members' root, not the scene's seed
+    sc = load_scene(args.scene, args.set or [], processes=procs)
     if not sc.scene_kind.ensembles:  # calibration runs ensemble members
         raise InvalidInput(f"{sc.name}: calibrate needs a beach scene; this is a {sc.kind!r} experiment scene")
     obs = _read_observed(args.observed)
@@ -74,14 +82,25 @@ def cmd_calibrate(args) -> int:
     fast = (not args.general and getattr(obs, "only_ratio", False)
             and keys <= {"friction.nu_s", "friction.nu_r"} and "friction" in sc.config["processes"])
     t0 = time.monotonic()
+    kept = out / MEMBERS_PART  # finished members of an interrupted calibration: a rerun resumes from them
     try:
         if fast:
             r = fit_fixed_point(obs, sc.config["friction"]["law"], sc.config)
         else:
+            found = len(list(kept.glob("member-*.pkl"))) if kept.is_dir() else 0
+            if found:
+                print(f"resuming from {kept}: {found} finished member(s) kept", flush=True)
             r = calibrate(sc.config, obs, fit, members=args.members, seed=args.seed, scheduler=args.scheduler,
-                          workers=args.workers, maxfev=args.maxfev, source=str(sc.path or sc.name))
+                          workers=args.workers, maxfev=args.maxfev, source=str(sc.path or sc.name),
+                          processes=procs, resume=kept)
     except CalibrationError as e:
         raise InvalidInput(str(e)) from e
+    except KeyboardInterrupt:
+        if kept.is_dir():
+            n = len(list(kept.glob("member-*.pkl")))
+            print(f"interrupted: {n} finished member(s) kept in {kept}; the same command resumes", flush=True)
+        raise
+    shutil.rmtree(kept, ignore_errors=True)
     paths = write_results(r, out, sc.name)
     if fast:
         _, y, sd = obs.ratios[0]
@@ -101,4 +120,7 @@ def cmd_calibrate(args) -> int:
         print(f"  misfit J = {r.misfit:.2f} over {r.n_terms} compared numbers")
     for n in r.notes:
         print(f"  note: {n}")
+    if procs and "scene" in paths:
+        again = " ".join(f"--process {spec}" for spec in args.process)
+        print(f"  note: run the fitted scene with its user processes: beachsim run {paths['scene']} {again}")
     return EXIT_OK

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,6 +34,11 @@ output_every = 10
 [output]
 snapshot_times = [1.5]
 """
+
+#: a user process in a file of the calibration tests (a landward drift with its own [drift] section)
+DRIFT = f"{Path(__file__).resolve().parents[1] / 'calibration' / 'user_drift.py'}:Drift"
+#: the twin's true drift speed: equilibria 0.6 / k = 0.3 m landward of the transport's own (a third of a cell)
+DRIFT_TRUE = 0.6
 
 WALD = """[[dominant_ratio]]
 y1 = 0.43
@@ -110,10 +116,45 @@ def test_calibrate_general_path_on_one_worker(tmp_path, scene, capsys):
     assert load_scene(str(fit_dir / "face_fitted.toml")).config["transport"]["restoring_rate"] == \
         pytest.approx(p["value"])
     assert (fit_dir / "calibration.png").is_file()
+    assert not (fit_dir / "members.part").exists()  # the kept members are removed once the fit is written
+
+
+@pytest.mark.parametrize("obs_seed, fit_seed", [(11, 4), (12, 5)])
+def test_calibrate_fits_a_user_process_key(tmp_path, capsys, obs_seed, fit_seed):
+    """``--process FILE.py:Class``: the scene lists the user's process, its key is fitted on the workers
+    (which load the file again) and the truth is recovered within 3 sigma, as for a shipped key."""
+    scene = tmp_path / "drift.toml"
+    scene.write_text(SCENE.replace('processes = ["transport"]', 'processes = ["transport", "drift"]')
+                     + f"[drift]\nspeed = {DRIFT_TRUE}\n")
+    out = tmp_path / "drift.nc"
+    assert main(["run", str(scene), "--process", DRIFT, "--out", str(out), "--quiet", "--seed", str(obs_seed)]) == 0
+    csv = tmp_path / "field.csv"
+    assert main(["sample", str(out), *sum((["--at", f"x={x},t=1.5"] for x in (0.5, 2.5, 4.5, 6.5, 8.5)), []),
+                 "--n", "80", "--out", str(csv)]) == 0
+    capsys.readouterr()
+    fit_dir = tmp_path / "fit"
+    # without the class the scene (it lists "drift") is refused before anything runs
+    assert main(["calibrate", str(scene), "--observed", str(csv), "--fit", "drift.speed=0:2", "--workers", "1",
+                 "--out", str(fit_dir)]) == 2
+    assert "drift" in capsys.readouterr().err and not fit_dir.exists()
+    assert main(["calibrate", str(scene), "--process", DRIFT, "--observed", str(csv), "--fit", "drift.speed=0:2",
+                 "--workers", "1", "--out", str(fit_dir), "--seed", str(fit_seed)]) == 0
+    text = capsys.readouterr().out
+    p = json.loads((fit_dir / "fit.json").read_text())["parameters"][0]
+    assert p["key"] == "drift.speed" and p["identifiable"], p
+    assert abs(p["value"] - DRIFT_TRUE) <= 3 * p["std"], p
+    assert "m per time unit" in text and f"--process {DRIFT}" in text
+    from beachsim.cli.plugins import user_processes
+
+    fitted = load_scene(str(fit_dir / "drift_fitted.toml"), processes=user_processes([DRIFT])).config
+    assert fitted["drift"]["speed"] == pytest.approx(p["value"]) and "drift" in fitted["processes"]
 
 
 @pytest.mark.parametrize("args, needle", [
     (["--fit", "transport.restoring_rate=5:1"], "LO < HI"),
+    (["--fit", "drift.speed=0:1"], "not a key of the beach scene schema"),
+    (["--process", DRIFT, "--fit", "drift.speed=0:1"], "does not run the 'drift' process"),
+    (["--process", "no_such_file.py:Drift", "--fit", "transport.restoring_rate=1:5"], "no such file"),
     (["--fit", "friction.nu_s=1:2"], "does not run the 'friction' process"),
     (["--fit", "transport.restoring_rate=1:5", "--members", "1"], "members: 1"),
     ([], "nothing to fit"),
@@ -131,3 +172,36 @@ def test_calibrate_bad_observation_file_exits_2(tmp_path, scene, capsys):
     assert main(["calibrate", str(scene), "--observed", str(obs), "--fit", "transport.restoring_rate=1:5"]) == 2
     assert "row 2" in capsys.readouterr().err
     assert main(["calibrate", str(scene), "--observed", str(tmp_path / "none.toml"), "--fit", "x.y=1:2"]) == 2
+
+
+def test_calibrate_interrupted_keeps_its_members_and_says_how_to_resume(tmp_path, scene, capsys, monkeypatch):
+    """Ctrl-C during a fit: the finished members stay in OUT/members.part, the command says so, and the next
+    run is told where they are (the exactness of resuming is tested in tests/calibration/test_twins.py)."""
+    import beachsim.cli.field_commands as fc
+    from beachsim.calibration import CalibrationError
+
+    calls = []
+
+    def interrupted(*args, resume=None, **kw):
+        calls.append(resume)
+        resume.mkdir(parents=True)
+        (resume / "member-0.pkl").write_bytes(b"")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(fc, "calibrate", interrupted)
+    obs = tmp_path / "p.toml"
+    obs.write_text("[size_profile]\nx = [1.0]\nvalue = [20.0]\nuncertainty = [1.0]\n")
+    args = ["calibrate", str(scene), "--observed", str(obs), "--fit", "transport.restoring_rate=1:5",
+            "--out", str(tmp_path / "o")]
+    assert main(args) == 1
+    kept = tmp_path / "o" / "members.part"
+    assert f"interrupted: 1 finished member(s) kept in {kept}" in capsys.readouterr().out and kept.is_dir()
+    def stops(*args, resume=None, **kw):
+        calls.append(resume)
+        raise CalibrationError("stopped by the test")
+
+    monkeypatch.setattr(fc, "calibrate", stops)
+    assert main(args) == 2
+    out, err = capsys.readouterr()
+    assert f"resuming from {kept}: 1 finished member(s) kept" in out and "stopped by the test" in err
+    assert calls == [kept, kept]
