@@ -18,9 +18,9 @@ bounds checked before a run), ``trajectories`` (reading snapshots back).
 >>> ds = Beach({"initial": {"count": 5000}, "time": {"t_end": 0.5}}).run("beach.nc")  # doctest: +SKIP
 """
 from beachsim.beach.engine.cf import open_output
-from beachsim.beach.engine.process import (
-    Context, Process, check_writes, process_table_markdown, step_order, variables_table_markdown,
-)
+from beachsim.beach.engine.process import Context, Process, step_order
+from beachsim.beach.engine.tables import output_table_markdown, process_table_markdown, variables_table_markdown
+from beachsim.beach.engine.write_check import check_writes
 from beachsim.beach.engine.state import VARIABLES
 from beachsim.beach.engine.variables import Input, Output, Stream, Variable
 from beachsim.beach.engine.checkpoint import ResumeError
@@ -33,4 +33,4 @@ from beachsim.config.keys import ConfigError, Key
 
 __all__ = ["Beach", "open_output", "resume", "ResumeError", "OutputPathError", "estimate_memory", "check_resources", "PROCESSES", "Process", "Context", "Variable", "Output", "Stream", "Input", "VARIABLES", "SCHEMA", "ConfigError", "Key",
            "validate_config", "build_schema", "default_config", "schema_markdown", "process_table_markdown",
-           "variables_table_markdown", "check_writes", "step_order"]
+           "variables_table_markdown", "output_table_markdown", "check_writes", "step_order"]

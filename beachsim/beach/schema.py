@@ -18,9 +18,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from beachsim.beach.engine.diagnostics import diagnostic_names, output_table_markdown
-from beachsim.beach.engine.process import Process, check_declarations, check_relations, process_table_markdown, \
-    variables_table_markdown
+from beachsim.beach.engine.diagnostics import diagnostic_names
+from beachsim.beach.engine.process import Process, check_declarations, check_relations
+from beachsim.beach.engine.tables import output_table_markdown, process_table_markdown, variables_table_markdown
 from beachsim.beach.population import check_population, population_keys
 from beachsim.beach.processes import PROCESSES
 from beachsim.config.accuracy import DEFAULT_LEVEL, LEVEL_NAMES, LEVELS, apply_level

@@ -5,8 +5,7 @@ import os
 import re
 from pathlib import Path
 
-from beachsim.beach.engine.diagnostics import output_table_markdown
-from beachsim.beach.engine.process import process_table_markdown, variables_table_markdown
+from beachsim.beach.engine.tables import output_table_markdown, process_table_markdown, variables_table_markdown
 from beachsim.beach.processes import PROCESSES
 from beachsim.beach.schema import schema_markdown as beach_markdown
 from beachsim.scenes.ensemble_schema import ensemble_schema_markdown

@@ -161,7 +161,7 @@ def test_docs_hold_the_generated_tables():
     from pathlib import Path
 
     from beachsim.beach import PROCESSES, process_table_markdown, variables_table_markdown
-    from beachsim.beach.engine.diagnostics import output_table_markdown
+    from beachsim.beach.engine.tables import output_table_markdown
 
     text = (Path(__file__).resolve().parents[2] / "docs" / "beach_model.md").read_text()
     for table in (schema_markdown(heading_level=3), process_table_markdown(list(PROCESSES.values())),

@@ -22,7 +22,7 @@ import xarray as xr
 
 from beachsim import cli
 from beachsim.beach import Beach, check_writes, open_output, variables_table_markdown
-from beachsim.beach.engine.diagnostics import output_table_markdown
+from beachsim.beach.engine.tables import output_table_markdown
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.variables import Variable
 from user_process_tagger import Tagger

@@ -328,36 +328,3 @@ class Diagnostics:
         for k, o in self.registry.snapshots.items():
             out[k] = a[k[len("pebble_"):]]
         return out
-
-
-def output_table_markdown(classes=()) -> str:
-    """Markdown table of the output variables: the engine's and those the process classes declare."""
-    rows = ["| variable | dims | units | description |", "|---|---|---|---|"]
-
-    def row(o, when):
-        rows.append(f"| `{o.name}` | {', '.join(o.file_dims)} | {o.attrs['units']} | {o.attrs['long_name']} "
-                    f"({when}) |")
-
-    for o in ENGINE_OUTPUTS:
-        row(o, "always" if o.diagnostic is None else f"diagnostic `{o.diagnostic}`")
-    for cls in classes:
-        for v in cls.variables:
-            if v.output and v.dims != "pebble":
-                o = v.as_output()
-                when = f"diagnostic `{v.diagnostic}`" if v.diagnostic else \
-                    ("always" if v.always else f"process `{cls.name}`")
-                row(o, f"{when}; declared by `{cls.name}`")
-            if v.total is not None:
-                rows.append(f"| `{v.total[0]}` | time | {v.units} | {v.total[1]} (with `{v.name}`) |")
-        for o in cls.outputs:
-            row(o, f"process `{cls.name}`" + (f", diagnostic `{o.diagnostic}`" if o.diagnostic else ""))
-    rows.append("| `snapshot_time`, `snapshot_count` | snapshot | 1 | time and number of pebbles of each snapshot "
-                "(`snapshot_count` is the CF `sample_dimension` count of `obs`) |")
-    for o in ENGINE_SNAPSHOTS:
-        rows.append(f"| `{o.name}` | obs | {o.attrs['units']} | {o.attrs['long_name']} (snapshots) |")
-    for cls in classes:
-        for v in cls.variables:
-            if v.output and v.dims == "pebble":
-                rows.append(f"| `pebble_{v.name}` | obs | {v.units} | {v.description} (snapshots; process "
-                            f"`{cls.name}`) |")
-    return "\n".join(rows) + "\n"
