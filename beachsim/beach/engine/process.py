@@ -292,7 +292,7 @@ class Process:
             setattr(self, k, np.ascontiguousarray(v))
 
 
-def _declared(classes) -> dict:
+def declared_variables(classes) -> dict:
     """Every variable name the pebbles own or any of ``classes`` declares, to its Variable."""
     known = dict(VARIABLES)
     for cls in classes:
@@ -311,7 +311,7 @@ def check_declarations(classes: dict[str, type[Process]]) -> None:
     for name, cls in classes.items():
         if not (isinstance(cls, type) and issubclass(cls, Process)):
             raise ValueError(f"processes[{name!r}] must be a subclass of beachsim.beach.Process; got {cls!r}")
-    known = _declared(classes.values())
+    known = declared_variables(classes.values())
     for name, cls in classes.items():
         if cls.name != name:
             raise ValueError(f"processes[{name!r}]: the class's name is {cls.name!r}; register it under its name")

@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 from beachsim.beach.engine.diagnostics import ENGINE_OUTPUTS, ENGINE_SNAPSHOTS
-from beachsim.beach.engine.process import _declared
+from beachsim.beach.engine.process import declared_variables
 from beachsim.beach.engine.state import VARIABLES
 
 
 def process_table_markdown(classes) -> str:
     """Markdown table of processes: operator, section, relations, the variables they read and write (with units)."""
-    known = _declared(classes)
+    known = declared_variables(classes)
 
     def fmt(names):
         return ", ".join(f"`{n}` ({known[n].units})" for n in names) or "-"
@@ -35,7 +35,7 @@ def variables_table_markdown(classes=()) -> str:
         owner.update({v.name: f"`{cls.name}`" for v in cls.variables})
     rows = ["| variable | one per | units | dtype | owner | description |", "|---|---|---|---|---|---|"]
     rows += [f"| `{v.name}` | {v.dims} | {v.units} | {v.dtype} | {owner[v.name]} | {v.description} |"
-             for v in _declared(classes).values()]
+             for v in declared_variables(classes).values()]
     return "\n".join(rows) + "\n"
 
 
