@@ -153,6 +153,11 @@ class PebbleState:
                              f"{sorted(d.get('columns', {})) + sorted(d.get('cells', {}))})")
 
     @property
+    def declarations(self) -> Registry:
+        """The declarations the state was built from (its columns, cells and totals)."""
+        return self._declared
+
+    @property
     def capacity(self) -> int:
         return self.F.shape[1]
 

@@ -53,7 +53,7 @@ def check_writes(process: Process, state: PebbleState, t: float, dt: float) -> s
         changed.update(k for k in old if old[k] != new[k] and not (old[k] != old[k] and new[k] != new[k]))
     if set(a) - set(b):
         changed.update(["pid", "x", "u1", "u2", "u3", "t_entry", "status", "cell"])
-        initial = {k: v.initial for k, v in state._declared.columns.items()}
+        initial = {k: v.initial for k, v in state.declarations.columns.items()}
         # a new pebble writes a declared column only when it holds another value than the initial one
         changed.update(k for p in set(a) - set(b) for k, v0 in initial.items() if a[p][k] != v0)
     changed.update(k for k, v in before["cells"].items() if not np.array_equal(v, after["cells"][k]))
