@@ -41,12 +41,12 @@ class Level:
 
     Attributes
     ----------
-    markov_scheme : str
+    multibody_scheme : str
         Pair integrator of the multi-body process (``beachsim.multibody.process.simulate(scheme=...)``).
-    markov_dt : float
+    multibody_dt : float
         Relative step of the multi-body process (``dt`` with ``dt_mode="relative"``), time/mm:
         the shape time advanced per pair update by a pebble of the typical size.
-    markov_max_rel : float
+    multibody_max_rel : float
         Sub-step limit of the multi-body process (``max_rel_change``), 1.
     beach_scheme : str
         Pair integrator of the beach model's abrasion (``abrasion.scheme``).
@@ -65,9 +65,9 @@ class Level:
         Its relative tolerance (``rtol``).
     """
 
-    markov_scheme: str
-    markov_dt: float
-    markov_max_rel: float
+    multibody_scheme: str
+    multibody_dt: float
+    multibody_max_rel: float
     beach_scheme: str
     beach_dt: float
     beach_max_rel: float
@@ -101,9 +101,9 @@ DEFAULT_LEVEL = "balanced"
 #   rtol 1e-6 / 1e-10 / 1e-12, wall 0.03 / 0.05 / 0.06 s (rtol 1e-12 is at DOP853's round-off floor).
 LEVELS: dict[str, Level] = {
     "fast": Level(
-        markov_scheme="euler",
-        markov_dt=1e-3,        # mean-y1 weak error ~6e-3 (5e-3 .. 7e-3 over the cases) at 1/10 of the cost
-        markov_max_rel=0.1,    # splits are rare at dt <= 1e-3 (0.3 / 0.1 / 0.03 within 1e-3 at 3e-3)
+        multibody_scheme="euler",
+        multibody_dt=1e-3,        # mean-y1 weak error ~6e-3 (5e-3 .. 7e-3 over the cases) at 1/10 of the cost
+        multibody_max_rel=0.1,    # splits are rare at dt <= 1e-3 (0.3 / 0.1 / 0.03 within 1e-3 at 3e-3)
         beach_scheme="euler",
         beach_dt=0.02,         # combined: mean y1 +4.9e-4, count within noise; 2x cheaper than 0.01
         beach_max_rel=0.1,     # combined at dt 0.04: 0.3 / 0.1 / 0.02 differ within the noise
@@ -113,9 +113,9 @@ LEVELS: dict[str, Level] = {
         flow_rtol=1e-6,        # end-state error <= 7e-6, half the time of rtol 1e-10
     ),
     "balanced": Level(
-        markov_scheme="euler",
-        markov_dt=1e-4,        # the paper's step: mean-y1 weak error ~5e-4; late survivors -18 %
-        markov_max_rel=0.1,
+        multibody_scheme="euler",
+        multibody_dt=1e-4,        # the paper's step: mean-y1 weak error ~5e-4; late survivors -18 %
+        multibody_max_rel=0.1,
         beach_scheme="rk4",    # the shipped scenes' choice; removes the pair-step bias at 1.3x cost
         beach_dt=0.01,         # combined mean y1 1.3e-4 +- 0.9e-4; shape_grading x -0.015 m (Strang)
         beach_max_rel=0.05,    # the schema default; 1.02 sub-steps per pair at dt 0.01
@@ -125,9 +125,9 @@ LEVELS: dict[str, Level] = {
         flow_rtol=1e-10,       # end-state error <= 6e-10 (the flows' default)
     ),
     "reference": Level(
-        markov_scheme="euler",
-        markov_dt=1e-5,        # mean-y1 weak error ~5e-5; late survivors -1.5 of 43 (the slowest statistic)
-        markov_max_rel=0.1,    # 0.3 / 0.1 / 0.03 at dt 1e-4: no difference beyond the noise
+        multibody_scheme="euler",
+        multibody_dt=1e-5,        # mean-y1 weak error ~5e-5; late survivors -1.5 of 43 (the slowest statistic)
+        multibody_max_rel=0.1,    # 0.3 / 0.1 / 0.03 at dt 1e-4: no difference beyond the noise
         beach_scheme="rk4",
         beach_dt=0.0025,       # every statistic within the noise of the dt 0.00125 reference; 5x balanced
         beach_max_rel=0.02,    # 1.17 sub-steps per pair at dt 0.01: keeps the split pairs accurate too
@@ -138,16 +138,16 @@ LEVELS: dict[str, Level] = {
     ),
 }
 
-#: target -> {setting key -> Level attribute}. ``markov`` and ``flows`` are keyword arguments of
+#: target -> {setting key -> Level attribute}. ``multibody`` and ``flows`` are keyword arguments of
 #: ``beachsim.multibody.process.simulate`` and of the ``beachsim.box.flows`` functions; the others are dotted keys
 #: of a scene: ``beach`` the beach model's, ``flow_scene`` and ``sigma_sweep`` the experiment scenes'.
 TARGETS: dict[str, dict[str, str]] = {
-    "markov": {"scheme": "markov_scheme", "dt": "markov_dt", "max_rel_change": "markov_max_rel"},
+    "multibody": {"scheme": "multibody_scheme", "dt": "multibody_dt", "max_rel_change": "multibody_max_rel"},
     "flows": {"method": "flow_method", "rtol": "flow_rtol"},
     "beach": {"time.dt": "beach_dt", "time.splitting": "beach_splitting", "abrasion.scheme": "beach_scheme",
               "abrasion.max_rel_change": "beach_max_rel"},
     "flow_scene": {"experiment.method": "flow_method", "experiment.rtol": "flow_rtol"},
-    "sigma_sweep": {"sweep.dt": "markov_dt"},
+    "sigma_sweep": {"sweep.dt": "multibody_dt"},
 }
 #: the declaration of every setting a level controls, by its last name (one checker for all;
 #: max_rel_change takes the widest range any consumer accepts, the beach schema narrows it)
@@ -166,15 +166,19 @@ def _check_setting(key: str, value: Any, level: str) -> Any:
     return SETTINGS[key.rsplit(".", 1)[-1]].check(value, key, f"accuracy {level!r}")
 
 
-def resolve(level: str | None = None, target: str = "markov", **explicit: Any) -> dict[str, Any]:
+#: earlier names of targets, still accepted (with a DeprecationWarning)
+OLD_TARGETS = {"markov": "multibody"}
+
+
+def resolve(level: str | None = None, target: str = "multibody", **explicit: Any) -> dict[str, Any]:
     """Concrete numerical settings of ``level`` for ``target``; explicit settings win.
 
     Parameters
     ----------
     level : {"fast", "balanced", "reference"} or None
         The accuracy level; None means :data:`DEFAULT_LEVEL`.
-    target : {"markov", "flows", "beach", "flow_scene", "sigma_sweep"}
-        Which settings (:data:`TARGETS`): ``"markov"`` gives ``scheme``, ``dt``
+    target : {"multibody", "flows", "beach", "flow_scene", "sigma_sweep"}
+        Which settings (:data:`TARGETS`): ``"multibody"`` (formerly ``"markov"``) gives ``scheme``, ``dt``
         (relative step, time/mm) and ``max_rel_change`` of
         :func:`beachsim.multibody.process.simulate`; ``"flows"`` gives ``method`` and
         ``rtol`` of the :mod:`beachsim.box.flows` functions; ``"beach"`` the dotted
@@ -199,6 +203,11 @@ def resolve(level: str | None = None, target: str = "markov", **explicit: Any) -
     """
     level = DEFAULT_LEVEL if level is None else level
     check_choice(level, "accuracy", LEVEL_NAMES)
+    if target in OLD_TARGETS:
+        import warnings
+
+        warnings.warn(f"accuracy target {target!r} is now {OLD_TARGETS[target]!r}", DeprecationWarning, stacklevel=2)
+        target = OLD_TARGETS[target]
     check_choice(target, "target", tuple(TARGETS))
     keys = TARGETS[target]
     for k in explicit:

@@ -45,11 +45,11 @@ def test_default_level_is_balanced():
        scheme=st.one_of(st.none(), st.sampled_from(["euler", "rk4"])),
        mr=st.one_of(st.none(), st.floats(1e-3, 0.9)))
 def test_explicit_settings_win_and_none_means_not_given(level, dt, scheme, mr):
-    s = resolve(level, "markov", dt=dt, scheme=scheme, max_rel_change=mr)
+    s = resolve(level, "multibody", dt=dt, scheme=scheme, max_rel_change=mr)
     lv = LEVELS[level]
-    assert s["dt"] == (lv.markov_dt if dt is None else dt)
-    assert s["scheme"] == (lv.markov_scheme if scheme is None else scheme)
-    assert s["max_rel_change"] == (lv.markov_max_rel if mr is None else mr)
+    assert s["dt"] == (lv.multibody_dt if dt is None else dt)
+    assert s["scheme"] == (lv.multibody_scheme if scheme is None else scheme)
+    assert s["max_rel_change"] == (lv.multibody_max_rel if mr is None else mr)
     assert s["overridden"] == sorted(k for k, v in (("dt", dt), ("scheme", scheme), ("max_rel_change", mr))
                                      if v is not None)
 
@@ -58,13 +58,13 @@ def test_explicit_settings_win_and_none_means_not_given(level, dt, scheme, mr):
     (("precise",), {}, r"accuracy is not an allowed choice; got 'precise'; allowed: one of 'fast', 'balanced', "
                        r"'reference'"),
     (("fast", "pde"), {}, "target is not an allowed choice"),
-    (("fast", "markov"), {"splitting": "lie"}, r"'splitting' is not a setting .* allowed keys"),
-    (("fast", "markov"), {"dt": -1.0}, r"dt: is below the allowed range; got -1.0; allowed: \(0, inf\)"),
-    (("fast", "markov"), {"dt": float("nan")}, r"dt: must be finite; got nan"),
+    (("fast", "multibody"), {"splitting": "lie"}, r"'splitting' is not a setting .* allowed keys"),
+    (("fast", "multibody"), {"dt": -1.0}, r"dt: is below the allowed range; got -1.0; allowed: \(0, inf\)"),
+    (("fast", "multibody"), {"dt": float("nan")}, r"dt: must be finite; got nan"),
     (("fast", "beach"), {"time.dt": "0.1"}, "time.dt: must be a number; got '0.1'"),
-    (("fast", "markov"), {"dt": True}, "dt: must be a number"),
-    (("fast", "markov"), {"scheme": "rk45"}, r"scheme: is not an allowed choice \(did you mean 'rk4'\?\)"),
-    (("fast", "markov"), {"max_rel_change": 1.0}, r"max_rel_change: is above the allowed range; got 1.0; "
+    (("fast", "multibody"), {"dt": True}, "dt: must be a number"),
+    (("fast", "multibody"), {"scheme": "rk45"}, r"scheme: is not an allowed choice \(did you mean 'rk4'\?\)"),
+    (("fast", "multibody"), {"max_rel_change": 1.0}, r"max_rel_change: is above the allowed range; got 1.0; "
                                                    r"allowed: \(0, 1\)"),
     (("fast", "beach"), {"time.splitting": "yoshida"}, "time.splitting: is not an allowed choice"),
     (("fast", "flows"), {"rtol": 0.1}, r"rtol: is above the allowed range; got 0.1; allowed: \(0, 0.001\]"),
@@ -136,7 +136,7 @@ def test_level_settings_are_accepted_by_the_experiment_scenes():
 def test_level_settings_run_the_multi_body_process():
     y0 = initial_population(4, seed=0)
     for level in LEVEL_NAMES:
-        s = resolve(level, "markov")
+        s = resolve(level, "multibody")
         ds = multibody.simulate(y0, n_steps=50, scheme=s["scheme"], dt=s["dt"], max_rel_change=s["max_rel_change"],
                              nu_s=NU[0], nu_r=NU[1], seed=0)
         assert ds.attrs["dt"] == s["dt"] and ds.attrs["scheme"] == s["scheme"]
@@ -144,10 +144,10 @@ def test_level_settings_run_the_multi_body_process():
 
 def test_levels_are_ordered_finer_to_coarser():
     f, b, r = (LEVELS[n] for n in LEVEL_NAMES)
-    assert f.markov_dt > b.markov_dt > r.markov_dt
+    assert f.multibody_dt > b.multibody_dt > r.multibody_dt
     assert f.beach_dt >= b.beach_dt > r.beach_dt
     assert f.flow_rtol > b.flow_rtol > r.flow_rtol
-    assert f.markov_max_rel >= b.markov_max_rel >= r.markov_max_rel
+    assert f.multibody_max_rel >= b.multibody_max_rel >= r.multibody_max_rel
 
 
 # ------------------------------------------------------------------ the mean-field reference
@@ -239,7 +239,7 @@ def test_multi_body_levels_order_the_weak_error_and_the_cost():
     y0 = initial_population(32, seed=0)
     stats = {}
     for level in LEVEL_NAMES:
-        s = resolve(level, "markov")
+        s = resolve(level, "multibody")
         d, cost = [], []
         for seed in range(24):
             # fixed population time: relative steps shrink with the pebbles, so run in two legs
@@ -324,3 +324,9 @@ def test_mean_field_convergence_metric_of_identical_pebbles_is_the_self_dual_val
     want = shape_distance([np.interp(0.3, tau, ds["y1"].values)], [np.interp(0.3, tau, ds["y2"].values)])
     assert got["n_reached"] == 3
     assert got["metric"] == pytest.approx(want, rel=1e-4)
+
+
+def test_the_old_target_name_is_read_with_a_warning():
+    with pytest.warns(DeprecationWarning, match="'markov' is now 'multibody'"):
+        old = resolve("fast", "markov")
+    assert old == resolve("fast", "multibody")
