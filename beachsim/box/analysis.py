@@ -19,7 +19,7 @@ from beachsim.config.values import check_choice, check_positive, check_ratios
 from beachsim.box.collisional import (
     abrader_coefficients_kernel, collisional_rates_y, components, reduced_components, y_rates_from_u_rates,
 )
-from beachsim.box.friction import friction_directions_y, law_code
+from beachsim.box.friction import friction_directions_y, friction_law, friction_law_names, law_code
 from beachsim.box.unified import unified_rates_any
 
 _jit = numba.njit(cache=True)
@@ -228,7 +228,9 @@ def critical_friction(y1: float, y2: float, law: str = "friction10") -> tuple[fl
     y1, y2 : float
         Target box ratios, 0 < y1 < y2 < 1 (the system is singular on the
         boundary of the Zingg triangle).
-    law : {"friction10", "friction_multi"}
+    law : str
+        A law of :mod:`beachsim.box.friction` with ``critical=True`` (shipped:
+        "friction10", "friction_multi"; registered ones too).
 
     Returns
     -------
@@ -242,7 +244,10 @@ def critical_friction(y1: float, y2: float, law: str = "friction10") -> tuple[fl
 
 
 def _check_law_friction(law):
-    check_choice(law, "law", ("friction10", "friction_multi"))
+    """Code of ``law`` if :func:`critical_friction` is defined for it (``FrictionLaw.critical``)."""
+    if not isinstance(law, str) or law not in friction_law_names(critical=True):
+        friction_law(law)  # unknown: the error lists every law
+        check_choice(law, "law", friction_law_names(critical=True))
     return law_code(law)
 
 

@@ -1,8 +1,11 @@
-"""Frictional box flows: the n -> infinity box limits of the friction laws.
+"""Friction laws: the table of laws, each with its PDE normal speed and its box limit.
 
-A law maps the box ratios ``(y1, y2)`` to two dimensionless triples: the
-sliding and rolling parts ``(s1, s2, s3)`` and ``(r1, r2, r3)`` of the
-half-axis speeds, so that
+A friction law of the paper (section 3, eq friction1) moves the surface
+inward with a normal speed ``f(r1, r2)`` of ``r1 = R/R_min``, ``r2 = R/R_max``
+and a finite exponent ``n`` (the PDE, :mod:`beachsim.pde`). Its
+``n -> infinity`` *box limit* maps the box ratios ``(y1, y2)`` to two
+dimensionless triples, the sliding and rolling parts ``(s1, s2, s3)`` and
+``(r1, r2, r3)`` of the half-axis speeds, so that
 
     du_i/dt = -(nu_s s_i + nu_r r_i)        (mm per unit time, nu in mm per unit time)
 
@@ -10,21 +13,46 @@ and, by the chain rule, the paper's ratio-form components are
 ``F^S_i = -(s_i - y_i s_3)`` and ``F^R_i = -(r_i - y_i r_3)`` with
 ``dy_i/dt = (nu_s F^S_i + nu_r F^R_i) / y3`` (eq yy_box3D_friction).
 
-Adding a law: write one ``@njit`` function ``(y1, y2) -> (s1, s2, s3, r1, r2, r3)``,
-add it to :func:`friction_components` and to ``FRICTION_LAWS``. Nothing else
-(no integrator, no model) changes. The derivations are in ``docs/friction.md``.
+Every law is one :class:`FrictionLaw` record of the table read by the box
+kernels, the flows, :func:`beachsim.box.analysis.critical_friction`, the PDE,
+the beach model's ``friction`` process, the scene schemas and the CLI.
+Adding a law is one call of :func:`register_friction_law` (from any file);
+the shipped laws are registered below. Compiled kernels dispatch on the
+integer :attr:`FrictionLaw.code`: the shipped codes are inlined, later codes
+are called through a table of compiled functions
+(:mod:`beachsim.box.jit_table`), so the cached kernels need no recompiling.
+The derivations are in ``docs/friction.md``.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numba
+from numba import types
 
+from beachsim.box.jit_table import FunctionTable, make_call_out, make_filled, out_type
 from beachsim.config.values import check_choice
-from beachsim.config.options import FRICTION_LAWS as LAW_NAMES
-
-#: law name -> integer code used inside compiled kernels
-FRICTION_LAWS = {name: code for code, name in enumerate(LAW_NAMES)}
 
 _jit = numba.njit(cache=True)
+
+#: codes below this are the shipped laws, inlined in the kernels; later codes go through the tables
+FIRST_USER_CODE = 3
+#: how many laws may be registered besides the shipped ones
+MAX_USER_LAWS = 64
+
+_COMPONENTS = FunctionTable("beachsim_friction_components", out_type(2), MAX_USER_LAWS)
+_SPEEDS = FunctionTable("beachsim_friction_speeds", out_type(5), MAX_USER_LAWS)
+_components_filled = make_filled(_COMPONENTS)
+_call_components = make_call_out(_COMPONENTS, 2, 6)
+_speed_filled = make_filled(_SPEEDS)
+_call_speed = make_call_out(_SPEEDS, 5, 1)
+
+
+# ------------------------------------------------------------------ the shipped laws
+@_jit
+def friction10_speed(r1, r2, nu_s, nu_r, n):
+    """Eq (friction10): ``nu_s r2 r1^-n + nu_r r2 (1 - r2^n)``, mm per unit time."""
+    return nu_s * r2 * r1 ** (-n) + nu_r * r2 * (1.0 - r2 ** n)
 
 
 @_jit
@@ -41,6 +69,12 @@ def friction10_components(y1, y2):
 
 
 @_jit
+def friction_multi_speed(r1, r2, nu_s, nu_r, n):
+    """Eq (friction_multi): ``nu_s (1 - r2) / r2 r1^-n + nu_r (r1 - r2)(1 - r2^n)``, mm per unit time."""
+    return nu_s * (1.0 - r2) / r2 * r1 ** (-n) + nu_r * (r1 - r2) * (1.0 - r2 ** n)
+
+
+@_jit
 def friction_multi_components(y1, y2):
     """Box limit of eq (friction_multi), derived in ``docs/friction.md``.
 
@@ -51,14 +85,41 @@ def friction_multi_components(y1, y2):
     return q, 0.0, 0.0, 1.0 - y1, y2 * q, 0.0
 
 
+# ------------------------------------------------------------------ dispatch on the law code
 @_jit
 def friction_components(law, y1, y2):
-    """Dispatch on the integer law code (see ``FRICTION_LAWS``)."""
+    """Box-limit components ``(s1, s2, s3, r1, r2, r3)`` (dimensionless) of the law with code ``law``.
+
+    ValueError for a code that is not registered (:func:`friction_laws` lists them).
+    """
     if law == 1:
         return friction10_components(y1, y2)
     if law == 2:
         return friction_multi_components(y1, y2)
-    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if law == 0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if _components_filled(law - FIRST_USER_CODE):
+        return _call_components(law - FIRST_USER_CODE, y1, y2)
+    raise ValueError("law: friction law code is not registered; allowed: the codes of "
+                     "beachsim.box.friction.friction_laws(); got", law)
+
+
+@_jit
+def friction_normal_speed(law, r1, r2, nu_s, nu_r, n):
+    """PDE normal speed (mm per unit time) of the law with code ``law`` at ``r1 >= 1``, ``r2 <= 1``.
+
+    ValueError for a code that is not registered or has no PDE speed.
+    """
+    if law == 1:
+        return friction10_speed(r1, r2, nu_s, nu_r, n)
+    if law == 2:
+        return friction_multi_speed(r1, r2, nu_s, nu_r, n)
+    if law == 0:
+        return 0.0
+    if _speed_filled(law - FIRST_USER_CODE):
+        return _call_speed(law - FIRST_USER_CODE, r1, r2, nu_s, nu_r, n)[0]
+    raise ValueError("law: friction law code is not registered or has no PDE speed; allowed: the codes of "
+                     "beachsim.box.friction.friction_laws() with a speed; got", law)
 
 
 @_jit
@@ -83,7 +144,187 @@ def friction_directions_y(law, y1, y2):
     return -(s1 - y1 * s3), -(s2 - y2 * s3), -(r1 - y1 * r3), -(r2 - y2 * r3)
 
 
+# ------------------------------------------------------------------ the table
+@dataclass(frozen=True)
+class FrictionLaw:
+    """One friction law: its name, kernel code, box limit and PDE speed.
+
+    Attributes
+    ----------
+    name : str
+        Name used in scenes, the CLI and the Python API.
+    code : int
+        Integer code the compiled kernels take.
+    components : numba dispatcher or None
+        ``(y1, y2) -> (s1, s2, s3, r1, r2, r3)``: dimensionless box-limit
+        sliding and rolling speeds (``du_i/dt = -(nu_s s_i + nu_r r_i)``);
+        None for ``"none"`` (no friction).
+    speed : numba dispatcher or None
+        ``(r1, r2, nu_s, nu_r, n) -> f``: the PDE normal speed, mm per unit
+        time for ``nu_s, nu_r`` in mm per unit time; None: the law has no PDE form.
+    critical : bool
+        Whether its sliding and rolling directions are independent, so that
+        :func:`beachsim.box.analysis.critical_friction` (and the fixed-point
+        classification) is defined for it.
+    doc : str
+        One line for the generated docs.
+    """
+
+    name: str
+    code: int
+    components: object = field(repr=False)
+    speed: object = field(repr=False, default=None)
+    critical: bool = True
+    doc: str = ""
+
+
+_TABLE: dict[str, FrictionLaw] = {}
+#: law name -> integer code of the compiled kernels (live: includes the registered laws)
+FRICTION_LAWS: dict[str, int] = {}
+
+
+def _add(law: FrictionLaw) -> FrictionLaw:
+    _TABLE[law.name] = law
+    FRICTION_LAWS[law.name] = law.code
+    return law
+
+
+_add(FrictionLaw("none", 0, None, None, critical=False, doc="no friction: the collisional flow only"))
+_add(FrictionLaw("friction10", 1, friction10_components, friction10_speed,
+                 doc="eq (friction10): sliding on the smallest axis, rolling on the two smaller"))
+_add(FrictionLaw("friction_multi", 2, friction_multi_components, friction_multi_speed,
+                 doc="eq (friction_multi) of section 5.3: flat pebbles flatten ever faster"))
+_SHIPPED = frozenset(_TABLE)
+
+
+def _trampolines(name, components, speed):
+    """Compiled C wrappers of a user law's functions for the tables (the user's compile cost)."""
+    f64, out = types.float64, types.CPointer(types.float64)
+
+    def comp_body(y1, y2, o):
+        s1, s2, s3, r1, r2, r3 = components(y1, y2)
+        o[0], o[1], o[2], o[3], o[4], o[5] = s1, s2, s3, r1, r2, r3
+
+    def speed_body(r1, r2, nu_s, nu_r, n, o):
+        o[0] = speed(r1, r2, nu_s, nu_r, n)
+
+    try:
+        comp = numba.cfunc(types.void(f64, f64, out))(comp_body)
+    except Exception as e:
+        raise TypeError(f"components of friction law {name!r} must be an @numba.njit function "
+                        f"(y1, y2) -> 6 floats (s1, s2, s3, r1, r2, r3); compiling it failed: {e}") from e
+    if speed is None:
+        return comp, None
+    try:
+        spd = numba.cfunc(types.void(f64, f64, f64, f64, f64, out))(speed_body)
+    except Exception as e:
+        raise TypeError(f"speed of friction law {name!r} must be an @numba.njit function "
+                        f"(r1, r2, nu_s, nu_r, n) -> float; compiling it failed: {e}") from e
+    return comp, spd
+
+
+def _njit(fn, what, name):
+    if fn is None:
+        return None
+    if isinstance(fn, numba.core.registry.CPUDispatcher):
+        return fn
+    if not callable(fn):
+        raise TypeError(f"{what} of friction law {name!r} must be a function; got {fn!r}")
+    return numba.njit(fn)
+
+
+def register_friction_law(name: str, components, speed=None, *, critical: bool = True, doc: str = "",
+                          replace: bool = False) -> FrictionLaw:
+    """Add a friction law to the table; it then works in every path that takes a law name.
+
+    Parameters
+    ----------
+    name : str
+        The law's name (an identifier, not one of the shipped laws).
+    components : callable
+        ``(y1, y2) -> (s1, s2, s3, r1, r2, r3)``, the dimensionless box-limit
+        sliding and rolling speeds of the half-axes, ``du_i/dt = -(nu_s s_i + nu_r r_i)``
+        for ``0 < y1 <= y2 <= 1``. An ``@numba.njit`` function (a plain
+        Python function is compiled with ``numba.njit``).
+    speed : callable, optional
+        ``(r1, r2, nu_s, nu_r, n) -> f``, the PDE normal speed in mm per unit
+        time (``r1 = R/R_min >= 1``, ``r2 = R/R_max <= 1``, ``nu`` in mm per
+        unit time, exponent ``n > 0``); without it the law cannot run in
+        :func:`beachsim.pde.evolve`.
+    critical : bool
+        Whether :func:`beachsim.box.analysis.critical_friction` is defined
+        for the law (its sliding and rolling directions are independent).
+    doc : str
+        One line describing the law.
+    replace : bool
+        Replace an earlier registration of the same (user) name, keeping its code.
+
+    Returns
+    -------
+    FrictionLaw
+        The record; its ``code`` is what the kernels take.
+
+    Raises
+    ------
+    ValueError
+        A bad or taken name, or a full table.
+    TypeError
+        Functions that do not compile with the signatures above.
+    """
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"name must be an identifier string; got {name!r}")
+    if name in _SHIPPED:
+        raise ValueError(f"name {name!r} is a shipped friction law and cannot be replaced; choose another name")
+    if name in _TABLE and not replace:
+        raise ValueError(f"name {name!r} is already a registered friction law; pass replace=True to replace it")
+    components = _njit(components, "components", name)
+    if components is None:
+        raise TypeError(f"components of friction law {name!r} must be a function; got None")
+    speed = _njit(speed, "speed", name)
+    code = _TABLE[name].code if name in _TABLE else FIRST_USER_CODE + len(_TABLE) - len(_SHIPPED)
+    slot = code - FIRST_USER_CODE
+    if slot >= MAX_USER_LAWS:
+        raise ValueError(f"at most {MAX_USER_LAWS} friction laws may be registered; {name!r} is one too many")
+    comp, spd = _trampolines(name, components, speed)
+    _COMPONENTS.set(slot, comp)
+    if spd is not None:
+        _SPEEDS.set(slot, spd)
+    elif _SPEEDS.filled(slot):  # a replaced law that had a speed
+        raise ValueError(f"speed: the replaced friction law {name!r} had a PDE speed; give one")
+    return _add(FrictionLaw(name, code, components, speed, critical=bool(critical), doc=str(doc)))
+
+
+def friction_law(name: str) -> FrictionLaw:
+    """The record of the law called ``name``; ValueError naming ``law`` and the choices if unknown."""
+    check_choice(name, "law", tuple(_TABLE))
+    return _TABLE[name]
+
+
+def friction_laws() -> tuple[FrictionLaw, ...]:
+    """Every law of the table, by code."""
+    return tuple(sorted(_TABLE.values(), key=lambda law: law.code))
+
+
+def friction_law_names(*, friction: bool = False, critical: bool = False, speed: bool = False) -> tuple[str, ...]:
+    """Names of the laws, by code: all, or those with friction / ``critical`` / a PDE ``speed``."""
+    return tuple(law.name for law in friction_laws()
+                 if not (friction and law.components is None) and not (critical and not law.critical)
+                 and not (speed and law.speed is None))
+
+
 def law_code(law: str) -> int:
-    """Integer code of a law name; ValueError naming ``law`` if unknown."""
-    check_choice(law, "law", FRICTION_LAWS)
-    return FRICTION_LAWS[law]
+    """Integer code of a law name; ValueError naming ``law`` and the choices if unknown."""
+    return friction_law(law).code
+
+
+def check_law_code(code, name: str = "law") -> int:
+    """``code`` as an int if it is the code of a registered law; ValueError naming ``name``, value and codes."""
+    codes = tuple(FRICTION_LAWS.values())
+    if isinstance(code, bool) or not isinstance(code, (int,)) and not hasattr(code, "__index__"):
+        raise ValueError(f"{name} must be an integer friction law code; got {code!r}; allowed: "
+                         + ", ".join(f"{c} ({n})" for n, c in FRICTION_LAWS.items()))
+    c = int(code)
+    if c not in codes:
+        raise ValueError(f"{name}={code!r} is not a registered friction law code; allowed: "
+                         + ", ".join(f"{c} ({n})" for n, c in FRICTION_LAWS.items()))
+    return c

@@ -38,6 +38,7 @@ from pathlib import Path
 
 from beachsim import __version__
 from beachsim.beach import OutputPathError, ResumeError
+from beachsim.box.friction import friction_law_names
 from beachsim.cli import commands, ensemble_command, field_commands
 from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput
 from beachsim.cli.plugins import ProcessSpecError
@@ -153,7 +154,8 @@ def build_parser() -> argparse.ArgumentParser:
     pd.add_argument("--c", type=float, help="Bloore coefficient c (mm^2), with --b")
     pd.add_argument("--nu-s", type=float, default=0.0, help="sliding friction (mm per time unit)")
     pd.add_argument("--nu-r", type=float, default=0.0, help="rolling friction (mm per time unit)")
-    pd.add_argument("--law", choices=["friction10", "friction_multi"], default=None)
+    pd.add_argument("--law", choices=friction_law_names(friction=True, speed=True), default=None,
+                    help="friction law of the PDE (beachsim.box.friction; with --nu-s / --nu-r)")
     pd.add_argument("--n", type=float, default=None, help="friction exponent of the PDE law")
     pd.add_argument("--degree", type=int, default=32, help="spherical-harmonic degree L (16 to 64)")
     pd.add_argument("--dt-factor", type=float, default=0.01, help="time-step parameter")

@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import difflib
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import Any
 
 from beachsim.config.values import (
@@ -55,8 +56,10 @@ class Key:
         One-line description (the documentation tables show it).
     lo, hi, lo_open, hi_open : optional
         Bounds of numbers (and of list entries).
-    choices : tuple, optional
-        Allowed words (of a str or of each entry of a str_list).
+    choices : tuple or callable, optional
+        Allowed words (of a str or of each entry of a str_list); a callable
+        returning them is called each time (a registry that may grow, e.g.
+        ``beachsim.box.friction.friction_law_names``).
     nullable : bool
         ``None`` is allowed.
     length : int, optional
@@ -75,7 +78,7 @@ class Key:
     hi: float | None = None
     lo_open: bool = False
     hi_open: bool = False
-    choices: tuple | None = None
+    choices: tuple | Callable[[], tuple] | None = None
     nullable: bool = False
     length: int | None = None
     kinds: tuple = ()
@@ -85,9 +88,13 @@ class Key:
         if self.type not in TYPES:  # a bug in a declaration, not user input
             raise TypeError(f"Key type must be one of {TYPES}; got {self.type!r}")
 
+    def current_choices(self) -> tuple | None:
+        """The declared choices now (a callable's result), or None."""
+        return tuple(self.choices()) if callable(self.choices) else self.choices
+
     def allowed(self, choices: tuple | None = None) -> str:
         """Human-readable allowed range or choices (``choices`` overrides the declared ones)."""
-        choices = self.choices if choices is None else tuple(choices)
+        choices = self.current_choices() if choices is None else tuple(choices)
         t = self.type
         if choices is not None:
             return ("each of " if t.endswith("_list") else "one of ") + ", ".join(repr(c) for c in choices)
@@ -121,7 +128,7 @@ class Key:
                 return None
             fail("must be given" if self.required else "must not be None")
         t = self.type
-        allowed = tuple(choices) if choices is not None else self.choices
+        allowed = tuple(choices) if choices is not None else self.current_choices()
         try:
             if t == "str":
                 if not isinstance(value, str):

@@ -3,7 +3,9 @@
 They live at the bottom layer because the configuration (scene keys,
 accuracy levels) must validate them without importing the numerics; the
 numerics map each name to the code their compiled kernels take
-(``beachsim.box.unified.SCHEMES``, ``beachsim.box.friction.FRICTION_LAWS``).
+(``beachsim.box.unified.SCHEMES``). The friction laws are not here: they are
+a table that a user may extend (``beachsim.box.friction.register_friction_law``),
+and the scene keys read its names through a callable (``Key.choices``).
 """
 
 #: fixed-step pair integrators of the compiled core (code = index)
@@ -14,8 +16,6 @@ ADAPTIVE_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 FLOW_METHODS = PAIR_SCHEMES + ADAPTIVE_METHODS
 #: operator splittings of the beach model's transport and abrasion
 SPLITTINGS = ("lie", "strang")
-#: friction laws in their box limit (code = index; "none": collisional only)
-FRICTION_LAWS = ("none", "friction10", "friction_multi")
 #: the (y1, y2) fixed point of the self-dual flow the paper's friction experiments put the
 #: attractor at (section 3, Fig. 5 and Fig. 8; the shipped scenes use it too)
 PAPER_FIXED_POINT = (0.5, 0.8)

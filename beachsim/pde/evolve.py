@@ -19,7 +19,7 @@ import xarray as xr
 from beachsim import PAPER_REFERENCE, __version__
 from beachsim.config.values import check_choice, check_in_range, check_positive
 from beachsim.box.flows import VAR_ATTRS as _BOX_VAR_ATTRS
-from beachsim.box.friction import FRICTION_LAWS, law_code
+from beachsim.box.friction import friction_law, friction_law_names, law_code
 from beachsim.pde.radial import RadialRep
 from beachsim.pde.sphere_grid import SphereGrid
 from beachsim.pde.status import ST_NONCONVEX, ST_OK
@@ -85,9 +85,10 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
         ``c = A / 4 pi`` of the abraders, so ``b^2 >= c`` for convex ones).
     nu_s, nu_r : float
         Sliding and rolling friction coefficients, mm per unit time (>= 0).
-    law : {"friction10", "friction_multi"}, optional
-        Friction law of the PDE (:mod:`beachsim.pde.laws`); required when a
-        friction coefficient is positive.
+    law : str, optional
+        Friction law of the PDE: a law of :mod:`beachsim.box.friction` with a
+        ``speed`` ("friction10", "friction_multi" or a registered one);
+        required when a friction coefficient is positive.
     n : float, optional
         Exponent of the friction law (> 0); required with friction. The box
         equations are its ``n -> infinity`` limit; larger ``n`` needs a
@@ -158,11 +159,12 @@ def evolve(semi_axes=None, *, b: float, c: float, nu_s: float = 0.0, nu_r: float
     check_positive(nu_r, "nu_r", allow_zero=True)
     friction = nu_s > 0.0 or nu_r > 0.0
     if law is not None:
-        check_choice(law, "law", FRICTION_LAWS)
+        friction_law(law)  # ValueError naming the laws if unknown
     if friction:
-        if law is None or law == "none":
-            raise ValueError(f"law must be 'friction10' or 'friction_multi' when nu_s={nu_s!r} or "
-                             f"nu_r={nu_r!r} is positive; got {law!r}")
+        with_speed = friction_law_names(friction=True, speed=True)
+        if law not in with_speed:
+            raise ValueError(f"law must be one of {', '.join(map(repr, with_speed))} (a law with a PDE speed) "
+                             f"when nu_s={nu_s!r} or nu_r={nu_r!r} is positive; got {law!r}")
         if n is None:
             raise ValueError("n (exponent of the friction law, > 0) is required with friction; got None "
                              "(the box equations are the n -> infinity limit; try 10 to 40)")

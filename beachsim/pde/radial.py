@@ -33,6 +33,7 @@ import numba
 import numpy as np
 
 from beachsim.box.collisional import bloore_speed
+from beachsim.box.friction import check_law_code
 from beachsim.pde.laws import friction_speed
 from beachsim.pde.points import distance_extrema, radial_from_support, radial_support, recentre_radial
 from beachsim.pde.sphere_grid import SphereGrid
@@ -171,7 +172,7 @@ class RadialRep:
                  nu_r: float = 0.0, n: float = 1.0, recentre_tol: float = 1e-3):
         self.grid = grid
         self.b, self.c = float(b), float(c)
-        self.law = int(law) if (nu_s > 0.0 or nu_r > 0.0) else 0
+        self.law = check_law_code(law) if (nu_s > 0.0 or nu_r > 0.0) else 0
         self.nu_s, self.nu_r, self.n = float(nu_s), float(nu_r), float(n)
         self.recentre_tol = float(recentre_tol)
         shape = (grid.ntheta, grid.nphi)

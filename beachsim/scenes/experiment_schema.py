@@ -11,9 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from beachsim.box.analysis import critical_friction
+from beachsim.box.friction import friction_law, friction_law_names
 from beachsim.config.accuracy import LEVEL_NAMES, apply_level
 from beachsim.config.keys import ConfigError, Key, keys_table_markdown, validate_sections
-from beachsim.config.options import ADAPTIVE_METHODS, FRICTION_LAWS
+from beachsim.config.options import ADAPTIVE_METHODS
 from beachsim.multibody.experiments import SIGMAS
 from beachsim.multibody.process import DEFAULT_SIGMA_RULE, SIGMA_RULES
 
@@ -43,7 +44,7 @@ EXPERIMENT_SCHEMA: dict[str, dict[str, Key]] = {
     },
     "friction": {
         "law": Key("str", "none", "-", "friction law (box limit) of beachsim.box.friction",
-                      choices=FRICTION_LAWS),
+                      choices=friction_law_names),
         "nu_s": Key("float", None, "mm per time unit", "sliding coefficient (None: from fixed_point)",
                        lo=0.0, nullable=True),
         "nu_r": Key("float", None, "mm per time unit", "rolling coefficient (None: from fixed_point)",
@@ -129,7 +130,7 @@ def _exp_relations(c: dict, source: str) -> None:
                             f"nu_r={f['nu_r']!r}")
     if f["law"] == "none" and (given[0] or f["fixed_point"] is not None):
         raise ConfigError(source, "friction.law", "is 'none' but friction coefficients or a fixed point are "
-                            "given; allowed: 'friction10', 'friction_multi' with them")
+                            "given; allowed with them: " + ", ".join(map(repr, friction_law_names(friction=True))))
     if f["law"] != "none":
         if given[0] and f["fixed_point"] is not None:
             raise ConfigError(source, "friction.fixed_point", f"give either nu_s and nu_r or fixed_point, not "
@@ -137,6 +138,9 @@ def _exp_relations(c: dict, source: str) -> None:
         if not given[0] and f["fixed_point"] is None:
             raise ConfigError(source, "friction.fixed_point", f"law {f['law']!r} needs nu_s and nu_r or a "
                                 f"fixed_point; got neither")
+        if f["fixed_point"] is not None and not friction_law(f["law"]).critical:
+            raise ConfigError(source, "friction.fixed_point", f"law {f['law']!r} has no critical friction; give "
+                                f"nu_s and nu_r, or one of {friction_law_names(critical=True)!r}")
     kind = c["experiment"]["kind"]
     if kind in _K_FLOW:
         n = len(c["pebbles"]["y0"])

@@ -5,11 +5,13 @@ to which it hands its law code and coefficients before the run.
 """
 from __future__ import annotations
 
+from functools import partial
+
 from beachsim.beach.engine.process import Context, Process
 from beachsim.box.analysis import critical_friction
-from beachsim.box.friction import law_code
+from beachsim.box.friction import friction_law_names, law_code
 from beachsim.config.keys import ConfigError, Key
-from beachsim.config.options import FRICTION_LAWS, PAPER_FIXED_POINT
+from beachsim.config.options import PAPER_FIXED_POINT
 
 
 class Friction(Process):
@@ -18,8 +20,9 @@ class Friction(Process):
     name = "friction"
     section_doc = "The friction law added to the collisional flow F^u (process `friction`)."
     parameters = {
-        "law": Key("str", "friction10", "-", "friction law (box limit) of beachsim.box.friction",
-                   choices=FRICTION_LAWS[1:]),
+        "law": Key("str", "friction10", "-", "friction law (box limit) of beachsim.box.friction; "
+                   "more with beachsim.box.friction.register_friction_law",
+                   choices=partial(friction_law_names, friction=True)),
         "nu_s": Key("float", None, "mm per time unit", "sliding coefficient (None: from fixed_point)",
                     lo=0.0, nullable=True),
         "nu_r": Key("float", None, "mm per time unit", "rolling coefficient (None: from fixed_point)",
