@@ -100,8 +100,8 @@ def friction_components(law, y1, y2):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if _components_filled(law - FIRST_USER_CODE):
         return _call_components(law - FIRST_USER_CODE, y1, y2)
-    raise ValueError("law: friction law code is not registered; allowed: the codes of "
-                     "beachsim.box.friction.friction_laws(); got", law)
+    raise ValueError("law=" + str(law) + " is not a registered friction law code; allowed: 0 (none), "
+                     "1 (friction10), 2 (friction_multi) and the codes of beachsim.box.friction.friction_laws()")
 
 
 @_jit
@@ -118,8 +118,9 @@ def friction_normal_speed(law, r1, r2, nu_s, nu_r, n):
         return 0.0
     if _speed_filled(law - FIRST_USER_CODE):
         return _call_speed(law - FIRST_USER_CODE, r1, r2, nu_s, nu_r, n)[0]
-    raise ValueError("law: friction law code is not registered or has no PDE speed; allowed: the codes of "
-                     "beachsim.box.friction.friction_laws() with a speed; got", law)
+    raise ValueError("law=" + str(law) + " is not the code of a registered friction law with a PDE speed; "
+                     "allowed: 0 (none), 1 (friction10), 2 (friction_multi) and the codes of "
+                     "beachsim.box.friction.friction_laws() with a speed")
 
 
 @_jit
@@ -281,7 +282,8 @@ def register_friction_law(name: str, components, speed=None, *, critical: bool =
     if components is None:
         raise TypeError(f"components of friction law {name!r} must be a function; got None")
     speed = _njit(speed, "speed", name)
-    code = _TABLE[name].code if name in _TABLE else FIRST_USER_CODE + len(_TABLE) - len(_SHIPPED)
+    used = set(FRICTION_LAWS.values())
+    code = _TABLE[name].code if name in _TABLE else next(c for c in range(FIRST_USER_CODE, 1 << 62) if c not in used)
     slot = code - FIRST_USER_CODE
     if slot >= MAX_USER_LAWS:
         raise ValueError(f"at most {MAX_USER_LAWS} friction laws may be registered; {name!r} is one too many")
@@ -289,9 +291,19 @@ def register_friction_law(name: str, components, speed=None, *, critical: bool =
     _COMPONENTS.set(slot, comp)
     if spd is not None:
         _SPEEDS.set(slot, spd)
-    elif _SPEEDS.filled(slot):  # a replaced law that had a speed
-        raise ValueError(f"speed: the replaced friction law {name!r} had a PDE speed; give one")
+    else:
+        _SPEEDS.clear(slot)
     return _add(FrictionLaw(name, code, components, speed, critical=bool(critical), doc=str(doc)))
+
+
+def unregister_friction_law(name: str) -> None:
+    """Remove the registered (user) law ``name``; its code becomes unknown to every path (ValueError there)."""
+    if name in _SHIPPED:
+        raise ValueError(f"name {name!r} is a shipped friction law and cannot be removed")
+    law = friction_law(name)
+    _COMPONENTS.clear(law.code - FIRST_USER_CODE)
+    _SPEEDS.clear(law.code - FIRST_USER_CODE)
+    del _TABLE[name], FRICTION_LAWS[name]
 
 
 def friction_law(name: str) -> FrictionLaw:

@@ -55,6 +55,12 @@ class FunctionTable:
         self._keep[slot] = cfunc
         self._slots[slot] = cfunc.address
 
+    def clear(self, slot: int) -> None:
+        """Empty ``slot`` (a kernel then finds no function there)."""
+        if 0 <= slot < self.size:
+            self._slots[slot] = None
+            self._keep[slot] = None
+
     def filled(self, slot: int) -> bool:
         """Whether ``slot`` holds a function."""
         return 0 <= slot < self.size and bool(self._slots[slot])

@@ -20,8 +20,7 @@ class Friction(Process):
     name = "friction"
     section_doc = "The friction law added to the collisional flow F^u (process `friction`)."
     parameters = {
-        "law": Key("str", "friction10", "-", "friction law (box limit) of beachsim.box.friction; "
-                   "more with beachsim.box.friction.register_friction_law",
+        "law": Key("str", "friction10", "-", "friction law (box limit) of beachsim.box.friction",
                    choices=partial(friction_law_names, friction=True)),
         "nu_s": Key("float", None, "mm per time unit", "sliding coefficient (None: from fixed_point)",
                     lo=0.0, nullable=True),
