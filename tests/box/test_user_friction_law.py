@@ -91,8 +91,8 @@ def test_user_law_runs_in_the_pair_step(law):
 
 @pytest.mark.parametrize("flow", ["self_dual", "steady_state", "two_body"])
 def test_user_law_runs_in_the_flows(law, flow):
-    y0, z = [(0.6, 0.9, 20.0)], (0.7, 0.9, 15.0)
-    args = {"self_dual": (y0,), "steady_state": (y0, z), "two_body": (y0, [z])}[flow]
+    y0, z = (0.6, 0.9, 20.0), (0.7, 0.9, 15.0)
+    args = {"self_dual": (y0,), "steady_state": (y0, z), "two_body": (y0, z)}[flow]
     kw = dict(t_end=2.0, rtol=1e-10, atol=1e-12)
     got = getattr(flows, flow)(*args, nu_s=NU[0], nu_r=NU[1], law="double10", **kw)
     ref = getattr(flows, flow)(*args, nu_s=2 * NU[0], nu_r=2 * NU[1], law="friction10", **kw)
@@ -120,7 +120,7 @@ def test_critical_friction_refuses_a_law_without_it():
 
 def test_user_law_runs_in_the_pde(law):
     from beachsim.pde import evolve
-    kw = dict(b=0.5, c=0.25, n=20, degree=12, t_end=0.01, t_eval=[0.005, 0.01], stop_fraction=None)
+    kw = dict(b=0.5, c=0.25, n=20, degree=16, t_end=0.01, t_eval=[0.005, 0.01], stop_fraction=None)
     got = evolve((0.6, 0.8, 1.0), nu_s=NU[0], nu_r=NU[1], law="double10", **kw)
     ref = evolve((0.6, 0.8, 1.0), nu_s=2 * NU[0], nu_r=2 * NU[1], law="friction10", **kw)
     base = evolve((0.6, 0.8, 1.0), nu_s=NU[0], nu_r=NU[1], law="friction10", **kw)
@@ -172,8 +172,9 @@ def test_unregistered_code_is_unknown_again():
 
 
 def test_unknown_law_in_the_flows_and_analysis():
-    with pytest.raises(ValueError, match="law.*'frction10'.*did you mean 'friction10'"):
-        flows.self_dual([(0.6, 0.9, 20.0)], nu_s=0.1, nu_r=0.1, law="frction10", t_end=1.0)
+    with pytest.raises(ValueError, match=r"law is not an allowed choice \(did you mean 'friction10'\?\); got "
+                                         r"'frction10'"):
+        flows.self_dual((0.6, 0.9, 20.0), nu_s=0.1, nu_r=0.1, law="frction10", t_end=1.0)
     with pytest.raises(ValueError, match="law.*'bogus'.*one of 'none', 'friction10', 'friction_multi'"):
         critical_friction(*Y, "bogus")
     with pytest.raises(ValueError, match="law.*'none'.*one of 'friction10', 'friction_multi'"):
