@@ -86,6 +86,21 @@ def friction_multi_components(y1, y2):
 
 
 # ------------------------------------------------------------------ dispatch on the law code
+class FrictionLawCodeError(ValueError):
+    """An integer law code that no registered law has (raised inside the compiled kernels).
+
+    ``args`` are ``(code, needs_speed)``; the message names the code and lists
+    the registered ones (with a PDE speed if ``needs_speed``).
+    """
+
+    def __str__(self):
+        code, speed = (tuple(self.args) + (0, 0))[:2]
+        laws = [law for law in friction_laws() if not speed or law.code == 0 or law.speed is not None]
+        what = "the code of a registered friction law with a PDE speed" if speed else \
+            "a registered friction law code"
+        return f"law={code} is not {what}; allowed: " + ", ".join(f"{law.code} ({law.name})" for law in laws)
+
+
 @_jit
 def friction_components(law, y1, y2):
     """Box-limit components ``(s1, s2, s3, r1, r2, r3)`` (dimensionless) of the law with code ``law``.
@@ -100,8 +115,7 @@ def friction_components(law, y1, y2):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if _components_filled(law - FIRST_USER_CODE):
         return _call_components(law - FIRST_USER_CODE, y1, y2)
-    raise ValueError("law=" + str(law) + " is not a registered friction law code; allowed: 0 (none), "
-                     "1 (friction10), 2 (friction_multi) and the codes of beachsim.box.friction.friction_laws()")
+    raise FrictionLawCodeError(law, 0)
 
 
 @_jit
@@ -118,9 +132,7 @@ def friction_normal_speed(law, r1, r2, nu_s, nu_r, n):
         return 0.0
     if _speed_filled(law - FIRST_USER_CODE):
         return _call_speed(law - FIRST_USER_CODE, r1, r2, nu_s, nu_r, n)[0]
-    raise ValueError("law=" + str(law) + " is not the code of a registered friction law with a PDE speed; "
-                     "allowed: 0 (none), 1 (friction10), 2 (friction_multi) and the codes of "
-                     "beachsim.box.friction.friction_laws() with a speed")
+    raise FrictionLawCodeError(law, 1)
 
 
 @_jit
