@@ -87,18 +87,23 @@ def friction_multi_components(y1, y2):
 
 # ------------------------------------------------------------------ dispatch on the law code
 class FrictionLawCodeError(ValueError):
-    """An integer law code that no registered law has (raised inside the compiled kernels).
+    """A compiled kernel was given an integer law code that no registered law has.
 
-    ``args`` are ``(code, needs_speed)``; the message names the code and lists
-    the registered ones (with a PDE speed if ``needs_speed``).
+    Raised with one constant argument, 1 if the kernel needed a PDE speed, else
+    0: a raise with the code itself as argument makes every inlined copy of the
+    dispatch build the exception and slows the shipped laws by about 25 %
+    (measured on the pair step), so the kernels cannot name the value; the
+    Python entry points do (:func:`law_code`, :func:`check_law_code`). The
+    message lists the registered codes at the time it is shown.
     """
 
     def __str__(self):
-        code, speed = (tuple(self.args) + (0, 0))[:2]
+        speed = bool(self.args and self.args[0])
         laws = [law for law in friction_laws() if not speed or law.code == 0 or law.speed is not None]
         what = "the code of a registered friction law with a PDE speed" if speed else \
             "a registered friction law code"
-        return f"law={code} is not {what}; allowed: " + ", ".join(f"{law.code} ({law.name})" for law in laws)
+        return f"law (an integer code given to a compiled kernel) is not {what}; allowed: " + \
+            ", ".join(f"{law.code} ({law.name})" for law in laws)
 
 
 @_jit
@@ -115,7 +120,7 @@ def friction_components(law, y1, y2):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if _components_filled(law - FIRST_USER_CODE):
         return _call_components(law - FIRST_USER_CODE, y1, y2)
-    raise FrictionLawCodeError(law, 0)
+    raise FrictionLawCodeError(0)
 
 
 @_jit
@@ -132,7 +137,7 @@ def friction_normal_speed(law, r1, r2, nu_s, nu_r, n):
         return 0.0
     if _speed_filled(law - FIRST_USER_CODE):
         return _call_speed(law - FIRST_USER_CODE, r1, r2, nu_s, nu_r, n)[0]
-    raise FrictionLawCodeError(law, 1)
+    raise FrictionLawCodeError(1)
 
 
 @_jit

@@ -19,6 +19,11 @@ from beachsim.box.unified import pair_step_substepped
 from beachsim.config.keys import ConfigError
 
 NU = (0.3, 0.2)           # mm per time unit
+#: what the compiled kernels raise for an unknown code (they cannot name it, see FrictionLawCodeError)
+KERNEL_MSG = (r"law \(an integer code given to a compiled kernel\) is not a registered friction law code; "
+              r"allowed: 0 \(none\), 1 \(friction10\), 2 \(friction_multi\)")
+SPEED_MSG = (r"law \(an integer code given to a compiled kernel\) is not the code of a registered friction law "
+             r"with a PDE speed; allowed: 0 \(none\), 1 \(friction10\), 2 \(friction_multi\)")
 Y = (0.5, 0.8)
 
 
@@ -136,7 +141,7 @@ def test_user_law_without_speed_is_refused_by_the_pde():
         with pytest.raises(ValueError, match="law must be one of 'friction10', 'friction_multi'.*got 'box_only'"):
             evolve((0.6, 0.8, 1.0), b=0.5, c=0.25, nu_s=0.1, law="box_only", n=20, degree=12, t_end=0.01)
         from beachsim.pde.laws import friction_speed
-        with pytest.raises(ValueError, match=r"law=\d+ is not the code of a registered friction law with a PDE"):
+        with pytest.raises(fr.FrictionLawCodeError, match=SPEED_MSG):
             friction_speed(fr.law_code("box_only"), 0.9, 0.6, 1.0, 0.1, 0.1, 20.0)
     finally:
         fr.unregister_friction_law("box_only")
@@ -153,9 +158,9 @@ def test_bad_registrations_are_refused():
 # ------------------------------------------------------------------ unknown laws and codes, every path
 def test_unknown_code_in_the_box_kernels():
     for code in (57, -1):
-        with pytest.raises(ValueError, match=f"law={code} is not a registered friction law code"):
+        with pytest.raises(fr.FrictionLawCodeError, match=KERNEL_MSG):
             fr.friction_components(code, 0.5, 0.8)
-        with pytest.raises(ValueError, match=f"law={code} is not a registered"):
+        with pytest.raises(fr.FrictionLawCodeError, match=KERNEL_MSG):
             pair_step_substepped(3.0, 5.0, 9.0, 2.0, 6.0, 8.0, 0.1, 0.3, 0.2, code, 1, 0.05, 100, 1e-3)
     with pytest.raises(ValueError, match="law=57 is not a registered friction law code; allowed: 0 .none."):
         fr.check_law_code(57)
@@ -165,7 +170,7 @@ def test_unregistered_code_is_unknown_again():
     code = fr.register_friction_law("transient", double10_components).code
     assert fr.friction_components(code, 0.5, 0.8)[0] == 1.0
     fr.unregister_friction_law("transient")
-    with pytest.raises(ValueError, match=f"law={code} is not a registered"):
+    with pytest.raises(fr.FrictionLawCodeError, match=KERNEL_MSG):
         fr.friction_components(code, 0.5, 0.8)
     with pytest.raises(ValueError, match="'transient'.*allowed: one of 'none', 'friction10', 'friction_multi'"):
         fr.law_code("transient")
@@ -186,7 +191,7 @@ def test_unknown_code_in_the_pde():
     from beachsim.pde.laws import friction_speed
     from beachsim.pde.radial import RadialRep
     from beachsim.pde.sphere_grid import SphereGrid
-    with pytest.raises(ValueError, match="law=9 is not the code of a registered friction law"):
+    with pytest.raises(fr.FrictionLawCodeError, match=SPEED_MSG):
         friction_speed(9, 0.9, 0.6, 1.0, 0.1, 0.1, 20.0)   # was silently friction_multi
     with pytest.raises(ValueError, match="law=9 is not a registered friction law code"):
         RadialRep(SphereGrid(8), 0.5, 0.25, law=9, nu_s=0.1)
