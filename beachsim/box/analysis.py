@@ -245,9 +245,8 @@ def critical_friction(y1: float, y2: float, law: str = "friction10") -> tuple[fl
 
 def _check_law_friction(law):
     """Code of ``law`` if :func:`critical_friction` is defined for it (``FrictionLaw.critical``)."""
-    if not isinstance(law, str) or law not in friction_law_names(critical=True):
-        friction_law(law)  # unknown: the error lists every law
-        check_choice(law, "law", friction_law_names(critical=True))
+    friction_law(law)  # an unknown name: the error lists every law
+    check_choice(law, "law", friction_law_names(critical=True))
     return law_code(law)
 
 

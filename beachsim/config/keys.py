@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import copy
 import difflib
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from beachsim.config.values import (
