@@ -106,6 +106,14 @@ def test_user_law_runs_in_the_flows(law, flow):
         np.testing.assert_allclose(got[v].values, ref[v].values, rtol=1e-12, atol=0)
 
 
+def test_user_law_runs_in_the_multibody_mean_field(law):
+    from beachsim.multibody.mean_field import mean_field_limit
+    y0, times = [(0.6, 0.9, 20.0), (0.5, 0.7, 12.0), (0.8, 0.9, 9.0)], [0.0, 1.0, 2.0]
+    got = mean_field_limit(y0, times, nu_s=NU[0], nu_r=NU[1], law="double10")
+    ref = mean_field_limit(y0, times, nu_s=2 * NU[0], nu_r=2 * NU[1], law="friction10")
+    np.testing.assert_allclose(got["u"], ref["u"], rtol=1e-12, atol=0)
+
+
 def test_critical_friction_of_a_user_law(law):
     # twice the components: Cramer's rule's determinant scales by 4, the numerators by 2
     assert critical_friction(*Y, "double10") == tuple(v / 2 for v in critical_friction(*Y, "friction10"))
