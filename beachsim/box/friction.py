@@ -25,6 +25,7 @@ The derivations are in ``docs/friction.md``.
 """
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 
 import numba
@@ -348,12 +349,11 @@ def law_code(law: str) -> int:
 
 def check_law_code(code, name: str = "law") -> int:
     """``code`` as an int if it is the code of a registered law; ValueError naming ``name``, value and codes."""
-    codes = tuple(FRICTION_LAWS.values())
-    if isinstance(code, bool) or not isinstance(code, (int,)) and not hasattr(code, "__index__"):
-        raise ValueError(f"{name} must be an integer friction law code; got {code!r}; allowed: "
-                         + ", ".join(f"{c} ({n})" for n, c in FRICTION_LAWS.items()))
-    c = int(code)
-    if c not in codes:
-        raise ValueError(f"{name}={code!r} is not a registered friction law code; allowed: "
-                         + ", ".join(f"{c} ({n})" for n, c in FRICTION_LAWS.items()))
+    allowed = ", ".join(f"{law.code} ({law.name})" for law in friction_laws())
+    try:
+        c = operator.index(code)
+    except TypeError:
+        c = None
+    if c is None or isinstance(code, bool) or c not in FRICTION_LAWS.values():
+        raise ValueError(f"{name}={code!r} is not a registered friction law code; allowed: {allowed}")
     return c
