@@ -186,7 +186,7 @@ class FrictionLaw:
         :func:`beachsim.box.analysis.critical_friction` (and the fixed-point
         classification) is defined for it.
     doc : str
-        One line for the generated docs.
+        One line describing the law.
     """
 
     name: str

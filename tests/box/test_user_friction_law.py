@@ -174,6 +174,15 @@ def test_unknown_code_in_the_box_kernels():
         fr.check_law_code(57)
 
 
+def test_replacing_a_user_law_keeps_its_code():
+    code = fr.register_friction_law("swap", double10_components).code
+    try:
+        assert fr.register_friction_law("swap", sliding_only_components, replace=True).code == code
+        assert fr.friction_components(code, 0.5, 0.8) == (0.5, 0.0, 0.0, 0.5, 0.0, 0.0)
+    finally:
+        fr.unregister_friction_law("swap")
+
+
 def test_unregistered_code_is_unknown_again():
     code = fr.register_friction_law("transient", double10_components).code
     assert fr.friction_components(code, 0.5, 0.8)[0] == 1.0
