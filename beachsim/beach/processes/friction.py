@@ -5,11 +5,13 @@ Friction has no step of its own: it sets the abrasion process's input
 """
 from __future__ import annotations
 
+from functools import partial
+
 from beachsim.beach.engine.process import Context, Process
 from beachsim.box.analysis import critical_friction
-from beachsim.box.friction import law_code
+from beachsim.box.friction import friction_law_names, law_code
 from beachsim.config.keys import ConfigError, Key
-from beachsim.config.options import FRICTION_LAWS, PAPER_FIXED_POINT
+from beachsim.config.options import PAPER_FIXED_POINT
 
 
 class Friction(Process):
@@ -19,7 +21,7 @@ class Friction(Process):
     section_doc = "The friction law added to the collisional flow F^u (process `friction`)."
     parameters = {
         "law": Key("str", "friction10", "-", "friction law (box limit) of beachsim.box.friction",
-                   choices=FRICTION_LAWS[1:]),
+                   choices=partial(friction_law_names, friction=True)),
         "nu_s": Key("float", None, "mm per time unit", "sliding coefficient (None: from fixed_point)",
                     lo=0.0, nullable=True),
         "nu_r": Key("float", None, "mm per time unit", "rolling coefficient (None: from fixed_point)",
