@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,6 +38,7 @@ import numpy as np
 from beachsim.beach.declarations import scene_classes, scene_registry
 from beachsim.beach.engine.diagnostics import SNAPSHOT_META, ZINGG_CLASSES
 from beachsim.beach.engine.state import COLD_ROWS, HOT_ROWS
+from beachsim.beach.population import check_population_volume
 from beachsim.config.keys import ConfigError
 
 #: bytes of one pebble slot: hot rows (f8) + slot (i4) + status (i1) + cell (i4)
@@ -51,10 +51,6 @@ SAMPLE_BYTES = 8 * 3 + (8 * 3 + 1 + 8) + 8 * 4 + 4
 SNAPSHOT_BYTES = 8 * len(SNAPSHOT_META)
 #: float64 steps beyond which k dt stops giving distinct times
 MAX_STEPS = 2 ** 53
-#: sums of volumes must stay below the float64 range by this factor (room for sums over steps and supply)
-VOLUME_MARGIN = 2.0 ** 20
-#: standard deviations of ln(length) covering every lognormal draw in practice (P(|z| > 9) ~ 2e-19 per draw)
-LOGNORMAL_SIGMAS = 9.0
 
 
 @dataclass
@@ -170,15 +166,6 @@ def available_memory() -> int | None:
     return min(cands) if cands else None
 
 
-def _largest_length(p: dict) -> float:
-    kind = p["length_distribution"]
-    if kind == "loguniform":
-        return p["max_length"]
-    if kind == "fixed":
-        return p["length"]
-    return p["length"] * math.exp(min(LOGNORMAL_SIGMAS * p["log_sd"], 700.0))
-
-
 def check_resources(cfg: dict, source: str, *, in_memory: bool = False, available: int | None = None,
                     processes: dict | None = None) -> \
         MemoryEstimate:
@@ -207,23 +194,10 @@ def check_resources(cfg: dict, source: str, *, in_memory: bool = False, availabl
     if not steps <= MAX_STEPS:
         raise ConfigError(source, "time.dt", f"time.t_end / time.dt = {steps:.3g} steps is more than float64 "
                           f"counts exactly (2**53 = {MAX_STEPS:.3g}); got dt={tm['dt']!r} with t_end={tm['t_end']!r}")
-    procs = cfg["processes"]
-    if "transport" in procs:
-        D = cfg["transport"]["diffusivity"]
-        if not math.isfinite(2.0 * D * tm["dt"]):
-            raise ConfigError(source, "transport.diffusivity", f"the random-walk step sqrt(2 D dt) overflows "
-                              f"float64; got diffusivity={D!r} with time.dt={tm['dt']!r}")
-    big = sys.float_info.max / VOLUME_MARGIN
-    for sec, n in (("initial", float(cfg["initial"]["count"])),
-                   ("supply", float(cfg["supply"]["rate"]) * tm["t_end"] if "supply" in procs else 0.0)):
-        lmax = _largest_length(cfg[sec])
-        vol = math.pi / 6.0 * lmax ** 3 if lmax < 1e100 else math.inf
-        if n > 0 and not max(n, 1.0) * vol < big:
-            key = f"{sec}.max_length" if cfg[sec]["length_distribution"] == "loguniform" else f"{sec}.length"
-            if vol * 2.0 ** 30 < big:  # the pebbles are not the problem, their number is
-                key = "initial.count" if sec == "initial" else "supply.rate"
-            raise ConfigError(source, key, f"pebbles up to {lmax:.3g} mm long: their volume summed over "
-                              f"{n:.3g} pebbles overflows float64 (limit {big:.3g} mm^3)")
+    check_population_volume(cfg, "initial", float(cfg["initial"]["count"]), "initial.count", source)
+    classes = scene_classes(processes)
+    for name in cfg["processes"]:  # each process's own bounds (a finite random-walk step, its pebbles' volume)
+        classes[name].check_bounds(cfg, source)
     est = estimate_memory(cfg, in_memory=in_memory, processes=processes)
     avail = available_memory() if available is None else available
     if avail is not None and est.total > avail:

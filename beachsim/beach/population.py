@@ -14,7 +14,9 @@ starts from (or is supplied with) a measured beach.
 from __future__ import annotations
 
 import functools
+import math
 import os
+import sys
 
 import numpy as np
 
@@ -187,3 +189,40 @@ def check_population(c: dict, sec: str, source: str, x_max_default: float) -> No
             and p["length"] / 2 * p["y1"] < thr:
         raise ConfigError(source, f"{sec}.length", f"gives a smallest half-axis length/2 * y1 = "
                           f"{p['length'] / 2 * p['y1']!r} mm below pebbles.sand_threshold = {thr!r}")
+
+
+#: sums of volumes must stay below the float64 range by this factor (room for sums over steps and supply)
+VOLUME_MARGIN = 2.0 ** 20
+#: standard deviations of ln(length) covering every lognormal draw in practice (P(|z| > 9) ~ 2e-19 per draw)
+LOGNORMAL_SIGMAS = 9.0
+
+
+def largest_length(p: dict) -> float:
+    """The longest pebble (mm) a population section can draw (lognormal: 9 standard deviations up)."""
+    kind = p["length_distribution"]
+    if kind == "loguniform":
+        return p["max_length"]
+    if kind == "fixed":
+        return p["length"]
+    return p["length"] * math.exp(min(LOGNORMAL_SIGMAS * p["log_sd"], 700.0))
+
+
+def check_population_volume(c: dict, sec: str, n: float, count_key: str, source: str) -> None:
+    """Refuse a population of section ``sec`` whose volume summed over ``n`` pebbles overflows float64.
+
+    ``count_key`` is the dotted key that sets ``n`` (named when the number, not the size, is the problem).
+
+    Raises
+    ------
+    ConfigError
+        Naming the length key (or ``count_key``), the largest length and the limit.
+    """
+    big = sys.float_info.max / VOLUME_MARGIN
+    lmax = largest_length(c[sec])
+    vol = math.pi / 6.0 * lmax ** 3 if lmax < 1e100 else math.inf
+    if n > 0 and not max(n, 1.0) * vol < big:
+        key = f"{sec}.max_length" if c[sec]["length_distribution"] == "loguniform" else f"{sec}.length"
+        if vol * 2.0 ** 30 < big:  # the pebbles are not the problem, their number is
+            key = count_key
+        raise ConfigError(source, key, f"pebbles up to {lmax:.3g} mm long: their volume summed over "
+                          f"{n:.3g} pebbles overflows float64 (limit {big:.3g} mm^3)")

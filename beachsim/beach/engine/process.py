@@ -219,6 +219,14 @@ class Process:
         return 0.0
 
     @classmethod
+    def check_bounds(cls, cfg: dict, source: str) -> None:
+        """Refuse (ConfigError) a scene whose work or numbers this process would leave unbounded; none by default.
+
+        Called before a run with the memory check (e.g. transport: a finite
+        random-walk step; supply: the volume of its pebbles within float64).
+        """
+
+    @classmethod
     def bytes_per_pebble(cls, cfg: dict) -> int:
         """Scratch bytes the process keeps per pebble slot (the memory estimate); 0 by default."""
         return 0

@@ -4,7 +4,7 @@ from __future__ import annotations
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import PebbleState
 from beachsim.beach.engine.variables import Stream, Variable
-from beachsim.beach.population import add_population, check_population, population_keys
+from beachsim.beach.population import add_population, check_population, check_population_volume, population_keys
 from beachsim.config.keys import Key
 
 
@@ -42,6 +42,10 @@ class Supply(Process):
     @classmethod
     def added_pebbles(cls, cfg: dict, duration: float) -> float:
         return float(cfg["supply"]["rate"]) * duration
+
+    @classmethod
+    def check_bounds(cls, cfg: dict, source: str) -> None:
+        check_population_volume(cfg, "supply", cls.added_pebbles(cfg, cfg["time"]["t_end"]), "supply.rate", source)
 
     @classmethod
     def check_config(cls, cfg: dict, source: str) -> None:

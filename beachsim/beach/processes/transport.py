@@ -338,6 +338,13 @@ class Transport(Process):
         return self.inputs["offshore_boundary"] == "reflecting"
 
     @classmethod
+    def check_bounds(cls, cfg: dict, source: str) -> None:
+        D, dt = cfg["transport"]["diffusivity"], cfg["time"]["dt"]
+        if not math.isfinite(2.0 * D * dt):
+            raise ConfigError(source, "transport.diffusivity", f"the random-walk step sqrt(2 D dt) overflows "
+                              f"float64; got diffusivity={D!r} with time.dt={dt!r}")
+
+    @classmethod
     def bytes_per_pebble(cls, cfg: dict) -> int:
         """The remembered log of each position's size and the size it belongs to (2 f8)."""
         return 16
