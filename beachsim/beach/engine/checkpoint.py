@@ -111,11 +111,13 @@ def _number(v):
     return float(v)
 
 
-def _split_attrs(obj, *, what: str):
+def split_attrs(obj, *, what: str, strict: bool = True):
     """``(arrays, numbers, dicts of numbers)`` among the public attributes of ``obj``.
 
-    A dict of arrays (the state's declared ``columns`` and ``cells``) is saved as
-    arrays named ``attr/key``. Any other type is an error, never silently dropped.
+    ``strict`` (the pebble state): a dict of arrays (the declared ``columns`` and
+    ``cells``) is saved as arrays named ``attr/key``, and any other type is an
+    error, never silently dropped. Not ``strict`` (a process's default
+    ``checkpoint_state``): only arrays and numbers, the rest is configuration.
     """
     arrays, numbers, tables = {}, {}, {}
     for k, v in vars(obj).items():
@@ -125,6 +127,8 @@ def _split_attrs(obj, *, what: str):
             arrays[k] = v
         elif isinstance(v, (bool, int, float, np.integer, np.floating, np.bool_)):
             numbers[k] = _number(v)
+        elif not strict:
+            continue
         elif isinstance(v, dict) and all(isinstance(x, (int, float, np.integer, np.floating)) for x in v.values()):
             tables[k] = {a: _number(b) for a, b in v.items()}
         elif isinstance(v, dict) and all(isinstance(x, np.ndarray) for x in v.values()):
@@ -157,7 +161,7 @@ def capture(driver, ctx, meta: dict, baseline: dict | None = None) -> tuple[dict
     """
     state = driver.state
     baseline = baseline or {}
-    s_arr, s_num, s_tab = _split_attrs(state, what="PebbleState")
+    s_arr, s_num, s_tab = split_attrs(state, what="PebbleState")
     arrays = {_STATE + k: v for k, v in s_arr.items()}
     procs = {}
     for name, p in driver.processes.items():

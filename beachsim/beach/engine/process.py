@@ -58,6 +58,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from beachsim.beach.engine.checkpoint import split_attrs
 from beachsim.beach.engine.dispatch import streams as pack_streams
 from beachsim.beach.engine.state import VARIABLES, PebbleState
 from beachsim.beach.engine.variables import Input, Output, Stream, Variable
@@ -154,14 +155,6 @@ class Context:
     def user_streams(self) -> dict:
         """The generators handed out by :meth:`rng` so far (role -> Generator; a checkpoint saves them)."""
         return dict(self._user)
-
-
-def _number(v):
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    return float(v)
 
 
 class Process:
@@ -282,14 +275,7 @@ class Process:
         (counters such as abrasion's pair count); scratch is named with a
         leading ``_``. Override with :meth:`restore_state` for other state.
         """
-        arrays, numbers = {}, {}
-        for k, v in vars(self).items():
-            if k.startswith("_"):
-                continue
-            if isinstance(v, np.ndarray):
-                arrays[k] = v
-            elif isinstance(v, (bool, int, float, np.integer, np.floating, np.bool_)):
-                numbers[k] = _number(v)
+        arrays, numbers, _ = split_attrs(self, what=self.name, strict=False)
         return {"arrays": arrays, "numbers": numbers}
 
     def restore_state(self, saved: dict) -> None:
