@@ -18,7 +18,7 @@ store:
 * **labels**: an integer coordinate ``0 .. n-1`` with ``flag_values`` and
   ``flag_meanings`` naming the labels (blanks in a label become underscores).
 
-:func:`open_output` (``beachsim.open_output``) undoes both, so a file read
+:func:`open_output` (``beachsim.beach.open_output``) undoes both, so a file read
 back equals the in-memory dataset; plain ``xarray.open_dataset`` shows the
 time as datetimes from 1970-01-01 and the labels as integers
 (``decode_times=False`` keeps the stored seconds).
@@ -38,7 +38,7 @@ CALENDAR = "proleptic_gregorian"
 UNIT_SECONDS = "unit_seconds"
 _FILE_ONLY_TIME = ("standard_name", "calendar", "units_metadata", "model_time_unit_seconds", "model_time_scale", "comment")
 _TIME_COMMENT = ("stored as model time t times model_time_unit_seconds seconds since a nominal start "
-                 "(1970-01-01); beachsim.open_output reads back t")
+                 "(1970-01-01); beachsim.beach.open_output reads back t")
 
 
 def is_model_time(name: str, attrs: dict) -> bool:
