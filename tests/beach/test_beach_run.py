@@ -9,21 +9,17 @@ import pytest
 import xarray as xr
 
 from beachsim.beach import Beach
+from testkit import SMALL_BEACH, scene
 from beachsim.beach.engine.diagnostics import ZINGG_CLASSES, zingg_class
 
 _VOLATILE = ("history", "wall_seconds")
 
 
 def _scene(processes, *, seed=3, n=300, splitting="strang", steps=20, **extra):
-    cfg = {"seed": seed, "processes": list(processes), "domain": {"length": 5.0, "n_cells": 5},
-           "initial": {"count": n, "length": 40.0, "log_sd": 0.4},
-           "transport": {"law": "uniform_drift", "diffusivity": 0.5, "drift_speed": 2.0, "pivot_length": 60.0},
-           "supply": {"rate": 500.0},
-           "abrasion": {"sand_threshold": 2.0},
-           "time": {"dt": 0.01, "t_end": steps * 0.01, "output_every": 4, "splitting": splitting}}
-    for k, v in extra.items():
-        cfg[k] = {**cfg.get(k, {}), **v} if isinstance(v, dict) else v
-    return cfg
+    """The small beach (``testkit.SMALL_BEACH``) running ``processes``, ``n`` pebbles, ``steps`` steps of 0.01."""
+    cfg = scene(SMALL_BEACH, seed=seed, processes=list(processes), initial={"count": n},
+                time={"t_end": steps * 0.01, "splitting": splitting})
+    return scene(cfg, **extra)
 
 
 def _combinations():

@@ -17,21 +17,19 @@ from beachsim.beach import Beach, ResumeError, resume
 from beachsim.beach.engine import checkpoint as ck_mod
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.state import PebbleState
+from testkit import FRICTION10, TINY_BEACH, scene
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _scene(procs=("transport", "abrasion", "friction", "supply", "export"), **over):
-    cfg = {"title": "ckpt", "seed": 11, "processes": list(procs),
-           "domain": {"length": 8.0, "n_cells": 4}, "initial": {"count": 300, "length": 60.0},
-           "supply": {"rate": 400.0},
-           "time": {"dt": 0.01, "t_end": 0.37, "output_every": 5},
-           "output": {"length_bins": 6, "shape_bins": 5, "snapshot_times": [0.0, 0.1, 0.2, 0.3]}}
+    """The tiny beach (``testkit.TINY_BEACH``) with supply, 300 pebbles and 37 steps (not a whole number of
+    output intervals), friction10 when ``procs`` has friction."""
+    cfg = scene(TINY_BEACH, title="ckpt", seed=11, processes=list(procs), initial={"count": 300},
+                supply={"rate": 400.0}, time={"t_end": 0.37}, output={"snapshot_times": [0.0, 0.1, 0.2, 0.3]})
     if "friction" in procs:
-        cfg["friction"] = {"law": "friction10", "fixed_point": [0.5, 0.8]}
-    for k, v in over.items():
-        cfg[k] = {**cfg.get(k, {}), **v} if isinstance(v, dict) else v
-    return cfg
+        cfg = scene(cfg, friction=FRICTION10)
+    return scene(cfg, **over)
 
 
 def assert_same_data(a: xr.Dataset, b: xr.Dataset) -> None:

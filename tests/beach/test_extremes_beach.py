@@ -15,6 +15,7 @@ import pytest
 from beachsim.box import flows
 from beachsim.beach import Beach, ConfigError
 from beachsim.beach.processes.abrasion import StepTooLargeError
+from testkit import scene
 
 ALL = ["transport", "abrasion", "friction"]
 
@@ -52,10 +53,8 @@ def _sane(ds, p, cfg):
 
 
 def _scene(**sections):
-    cfg = {"processes": ALL, "seed": 3, "initial": {"count": 400}, "time": {"t_end": 0.3, "dt": 0.01}}
-    for k, v in sections.items():
-        cfg[k] = {**cfg.get(k, {}), **v} if isinstance(v, dict) else v
-    return cfg
+    return scene({"processes": ALL, "seed": 3, "initial": {"count": 400}, "time": {"t_end": 0.3, "dt": 0.01}},
+                 **sections)
 
 
 @pytest.mark.parametrize("scheme", ["euler", "rk4"])

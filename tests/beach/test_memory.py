@@ -7,15 +7,16 @@ import pytest
 from beachsim.beach import Beach, check_resources, estimate_memory
 from beachsim.beach.memory import MAX_STEPS, available_memory
 from beachsim.config.keys import ConfigError
+from testkit import scene
+
+
+BASE = {"processes": ["transport", "abrasion", "supply"], "domain": {"length": 6.0, "n_cells": 5},
+        "initial": {"count": 3000, "length": 50.0}, "supply": {"rate": 4000.0},
+        "time": {"dt": 0.01, "t_end": 0.3, "output_every": 10}, "output": {"length_bins": 8, "shape_bins": 6}}
 
 
 def _cfg(**over):
-    cfg = {"processes": ["transport", "abrasion", "supply"], "domain": {"length": 6.0, "n_cells": 5},
-           "initial": {"count": 3000, "length": 50.0}, "supply": {"rate": 4000.0},
-           "time": {"dt": 0.01, "t_end": 0.3, "output_every": 10}, "output": {"length_bins": 8, "shape_bins": 6}}
-    for k, v in over.items():
-        cfg[k] = {**cfg.get(k, {}), **v} if isinstance(v, dict) else v
-    return Beach(cfg).config
+    return Beach(scene(BASE, **over)).config
 
 
 def _pebble_bytes(beach) -> int:

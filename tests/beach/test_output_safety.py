@@ -12,16 +12,15 @@ from beachsim.beach import Beach, OutputPathError
 from beachsim.beach.engine import writer as writer_mod
 from beachsim.beach.engine.output_files import OutputPaths, check_target
 from beachsim.beach.processes.abrasion import StepTooLargeError
+from testkit import DROP, TINY_BEACH, scene
 
 
 def _scene(**over):
-    cfg = {"title": "safety", "seed": 4, "processes": ["transport", "abrasion"],
-           "domain": {"length": 6.0, "n_cells": 3}, "initial": {"count": 150, "length": 50.0},
-           "time": {"dt": 0.01, "t_end": 0.2, "output_every": 5},
-           "output": {"length_bins": 4, "shape_bins": 4}}
-    for k, v in over.items():
-        cfg[k] = {**cfg.get(k, {}), **v} if isinstance(v, dict) else v
-    return cfg
+    """The tiny beach (``testkit.TINY_BEACH``) on three cells of 2 m, 150 pebbles, 20 steps, no snapshots."""
+    cfg = scene(TINY_BEACH, title="safety", seed=4, domain={"length": 6.0, "n_cells": 3},
+                initial={"count": 150, "length": 50.0}, time={"t_end": 0.2},
+                output={"length_bins": 4, "shape_bins": 4, "snapshot_times": DROP})
+    return scene(cfg, **over)
 
 
 @pytest.fixture

@@ -74,13 +74,10 @@ def test_stationary_profile_for_a_constant_source():
     assert err[0] < 0.05  # w dx / (2 D) = 0.1: the first-order error is a fraction of it
 
 
-def _scene(processes, splitting, **extra):
-    cfg = {"seed": 4, "processes": list(processes), "domain": {"length": 5.0, "n_cells": 5},
-           "initial": {"count": 300, "length": 40.0, "log_sd": 0.4},
-           "transport": {"law": "uniform_drift", "diffusivity": 0.5, "drift_speed": 2.0, "pivot_length": 60.0},
-           "supply": {"rate": 500.0}, "abrasion": {"sand_threshold": 2.0},
-           "sand": {"diffusivity": 5.0, "drift_speed": 40.0},
-           "time": {"dt": 0.01, "t_end": 0.2, "output_every": 4, "splitting": splitting}}
+def _scene(small_beach, processes, splitting, **extra):
+    """The small beach (fixture ``small_beach``) with seed 4, moving sand, 20 steps."""
+    cfg = small_beach(seed=4, processes=list(processes), sand={"diffusivity": 5.0, "drift_speed": 40.0},
+                      time={"splitting": splitting})
     cfg.update(extra)
     return cfg
 
@@ -89,10 +86,10 @@ def _scene(processes, splitting, **extra):
 @pytest.mark.parametrize("processes", [("abrasion", "sand"), ("abrasion", "transport", "sand"),
                                        ("abrasion", "friction", "transport", "export", "supply", "sand")],
                          ids="+".join)
-def test_volume_balance_closes_with_moving_sand(processes, splitting):
+def test_volume_balance_closes_with_moving_sand(small_beach, processes, splitting):
     """pebbles + sand + exported pebbles + exported sand = initial + supplied, to round-off; sand leaves only
     with export."""
-    ds = Beach(_scene(processes, splitting)).run()
+    ds = Beach(_scene(small_beach, processes, splitting)).run()
     ref = float(ds.attrs["initial_volume"]) + float(ds["supplied_volume"].max())
     assert np.all(np.abs(ds["volume_balance"].values) <= 1e-12 * ref)
     exported = ds["exported_sand_volume"].values
@@ -103,21 +100,21 @@ def test_volume_balance_closes_with_moving_sand(processes, splitting):
     assert ds.attrs["sand_offshore_boundary"] == ("outflow" if "export" in processes else "closed")
 
 
-def test_sand_moves_seaward_and_is_absent_from_output_without_the_process():
+def test_sand_moves_seaward_and_is_absent_from_output_without_the_process(small_beach):
     """With a seaward drift and a closed edge the sand gathers seaward; a scene without `sand` keeps its
     sand where it was made and has no exported_sand_volume variable."""
-    still = Beach(_scene(("abrasion", "transport"), "lie")).run()
-    moved = Beach(_scene(("abrasion", "transport", "sand"), "lie")).run()
+    still = Beach(_scene(small_beach, ("abrasion", "transport"), "lie")).run()
+    moved = Beach(_scene(small_beach, ("abrasion", "transport", "sand"), "lie")).run()
     assert "exported_sand_volume" not in still
     s0, s1 = (d["sand_volume"].isel(time=-1).values for d in (still, moved))
     assert s1.sum() == pytest.approx(s0.sum(), rel=1e-12)  # same pebbles, same abrasion: sand moves only
     assert s1[0] / s1.sum() > s0[0] / s0.sum()
 
 
-def test_sand_writes_only_what_it_declares():
+def test_sand_writes_only_what_it_declares(small_beach):
     from beachsim.beach import check_writes
 
-    b = Beach(_scene(("abrasion", "transport", "export", "sand"), "lie"))
+    b = Beach(_scene(small_beach, ("abrasion", "transport", "export", "sand"), "lie"))
     ctx, procs, state = b._build()
     seen = set()
     for _ in range(3):

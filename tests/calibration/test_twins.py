@@ -19,14 +19,7 @@ import pytest
 
 import twins
 from beachsim.calibration import calibrate
-from beachsim.ensemble import open_client
 from beachsim.observations import Targets, size_profile_of
-
-
-@pytest.fixture(scope="module")
-def client():
-    with open_client(workers=2) as c:
-        yield c
 
 
 def _check(r, truth: dict):
@@ -40,49 +33,49 @@ def _check(r, truth: dict):
 
 
 @pytest.mark.parametrize("obs_seed, fit_seed", [(101, 7), (202, 8)])
-def test_transport_fit_from_a_size_profile(client, obs_seed, fit_seed):
+def test_transport_fit_from_a_size_profile(dask_client, obs_seed, fit_seed):
     obs = twins.observe(twins.transport_scene(), obs_seed, 80)
     t = Targets(profile=size_profile_of(obs), source="twin")
     r = calibrate(twins.transport_scene(), t, ["transport.restoring_rate=0.5:8"], members=2, seed=fit_seed,
-                  client=client)
+                  client=dask_client)
     _check(r, {"transport.restoring_rate": twins.K_TRUE})
 
 
-def test_transport_fit_from_a_pebble_sample(client):
+def test_transport_fit_from_a_pebble_sample(dask_client):
     obs = twins.observe(twins.transport_scene(), 303, 80)
     r = calibrate(twins.transport_scene(), obs, ["transport.restoring_rate=0.5:8"], members=2, seed=9,
-                  client=client)
+                  client=dask_client)
     _check(r, {"transport.restoring_rate": twins.K_TRUE})
 
 
 @pytest.mark.parametrize("obs_seed, fit_seed", [(101, 7), (404, 5)])
-def test_friction_fit_from_a_pebble_sample(client, obs_seed, fit_seed):
+def test_friction_fit_from_a_pebble_sample(dask_client, obs_seed, fit_seed):
     sc = twins.friction_scene()
     obs = twins.observe(sc, obs_seed, 200, stations=None)
     sc["initial"]["count"] = 1000  # the model's pebbles: its share of the noise 200 / 2000 = 10 %
     r = calibrate(sc, obs, ["friction.nu_s=0.5:6", "friction.nu_r=0.5:5"], members=2, seed=fit_seed,
-                  client=client)
+                  client=dask_client)
     _check(r, {"friction.nu_s": twins.NU_TRUE[0], "friction.nu_r": twins.NU_TRUE[1]})
 
 
-def test_joint_transport_and_friction_fit(client):
+def test_joint_transport_and_friction_fit(dask_client):
     sc = twins.joint_scene(2000)
     obs = twins.observe(sc, 101, 40)
     sc["initial"]["count"] = 4000
     r = calibrate(sc, obs, ["transport.restoring_rate=0.5:8", "friction.nu_s=0.5:6"], members=2, seed=7,
-                  client=client)
+                  client=dask_client)
     _check(r, {"transport.restoring_rate": twins.K_TRUE, "friction.nu_s": twins.NU_TRUE[0]})
     assert np.all(np.isfinite(r.covariance))
 
 
 @pytest.mark.parametrize("obs_seed, fit_seed", [(101, 7), (505, 6)])
-def test_shape_drift_is_unidentifiable_from_a_size_profile(client, obs_seed, fit_seed):
+def test_shape_drift_is_unidentifiable_from_a_size_profile(dask_client, obs_seed, fit_seed):
     """A size profile hardly feels shape_drift (its shift s (y2 - y1) / k <= 0.05 m against a 1 m spread),
     while restoring_rate, fitted with it, stays identified: the verdict goes both ways."""
     obs = twins.observe(twins.transport_scene(), obs_seed, 80)
     t = Targets(profile=size_profile_of(obs), source="twin")
     r = calibrate(twins.transport_scene(), t, ["transport.restoring_rate=0.5:8", "transport.shape_drift=0:0.5"],
-                  members=2, seed=fit_seed, client=client)
+                  members=2, seed=fit_seed, client=dask_client)
     print("twin:", _report(r))
     assert not r.identifiable["transport.shape_drift"]
     assert r.identifiable["transport.restoring_rate"]

@@ -15,51 +15,17 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import testkit
 from beachsim import cli
 from beachsim.beach import open_output
 from beachsim.paper import runners
 from beachsim import scenes as sc
 
-TINY = """# a tiny beach for the CLI tests
-title = "tiny"
-seed = 5
-processes = ["transport", "abrasion", "friction"]
-
-[domain]
-length = 8.0
-n_cells = 4
-
-[initial]
-count = 400
-length = 60.0
-
-[friction]
-law = "friction10"
-fixed_point = [0.5, 0.8]
-
-[time]
-dt = 0.01
-t_end = 0.3
-output_every = 5
-
-[output]
-length_bins = 8
-shape_bins = 8
-snapshot_times = [0.0, 0.1, 0.2]
-"""
-
-
 @pytest.fixture
-def tiny(tmp_path):
-    p = tmp_path / "tiny.toml"
-    p.write_text(TINY)
-    return p
-
-
-def _run(capsys, *argv):
-    code = cli.main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
+def tiny(tiny_scene):
+    """The tiny beach of the CLI tests: with friction, 400 pebbles, 8 x 8 histograms."""
+    return tiny_scene(seed=5, processes=["transport", "abrasion", "friction"], initial={"count": 400},
+                      friction=testkit.FRICTION10, output={"length_bins": 8, "shape_bins": 8})
 
 
 def _one_line_error(err):
@@ -70,26 +36,26 @@ def _one_line_error(err):
 
 
 # ------------------------------------------------------------------ list, validate, schema
-def test_list_shows_every_shipped_scene(capsys):
-    code, out, _ = _run(capsys, "list")
+def test_list_shows_every_shipped_scene(cli_run):
+    code, out, _ = cli_run("list")
     assert code == 0
     for name in sc.shipped_scenes():
         line = next(s for s in out.splitlines() if s.startswith(name + " "))
         assert "[" in line and len(line.split("]", 1)[1].strip()) > 10  # kind and a description
 
 
-def test_validate_ok_and_unknown_key(capsys, tiny):
-    code, out, _ = _run(capsys, "validate", str(tiny))
+def test_validate_ok_and_unknown_key(cli_run, tiny):
+    code, out, _ = cli_run("validate", str(tiny))
     assert code == 0 and "valid beach scene" in out and "400 initial pebbles" in out
-    code, _, err = _run(capsys, "validate", str(tiny), "--set", "abrasion.sheme=euler")
+    code, _, err = cli_run("validate", str(tiny), "--set", "abrasion.sheme=euler")
     line = _one_line_error(err)
     assert code == 2 and "abrasion.sheme" in line and "'abrasion.scheme'" in line and str(tiny) in line
 
 
-def test_malformed_file_reports_line(capsys, tmp_path):
+def test_malformed_file_reports_line(cli_run, tmp_path):
     p = tmp_path / "bad.toml"
     p.write_text('seed = 1\n[domain\nlength = 3\n')
-    code, _, err = _run(capsys, "validate", str(p))
+    code, _, err = cli_run("validate", str(p))
     assert code == 2 and f"{p}:2:" in _one_line_error(err)
 
 
@@ -101,26 +67,26 @@ def test_bad_arguments_exit_2(capsys):
     assert "beachsim" in capsys.readouterr().out
 
 
-def test_schema_command(capsys):
-    code, out, _ = _run(capsys, "schema")
+def test_schema_command(cli_run):
+    code, out, _ = cli_run("schema")
     assert code == 0 and "`initial.count`" in out
-    code, out, _ = _run(capsys, "schema", "--experiment")
+    code, out, _ = cli_run("schema", "--experiment")
     assert code == 0 and "`sweep.sigmas`" in out
 
 
 # ------------------------------------------------------------------ run
-def test_invalid_scene_writes_nothing(capsys, tiny, tmp_path, monkeypatch):
+def test_invalid_scene_writes_nothing(cli_run, tiny, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code, _, err = _run(capsys, "run", str(tiny), "--set", "initial.count=-1")
+    code, _, err = cli_run("run", str(tiny), "--set", "initial.count=-1")
     assert code == 2 and "initial.count" in _one_line_error(err)
-    code, _, err = _run(capsys, "run", "no_such_scene")
+    code, _, err = cli_run("run", "no_such_scene")
     assert code == 2
     assert not (tmp_path / "outputs").exists()
 
 
-def test_run_beach_writes_file_with_seed_and_overrides(capsys, tiny, tmp_path):
+def test_run_beach_writes_file_with_seed_and_overrides(cli_run, tiny, tmp_path):
     out_a = tmp_path / "a.nc"
-    code, out, _ = _run(capsys, "run", str(tiny), "--out", str(out_a), "--seed", "9",
+    code, out, _ = cli_run("run", str(tiny), "--out", str(out_a), "--seed", "9",
                         "--set", "initial.count=300", "--quiet")
     assert code == 0 and f"wrote {out_a}" in out and "300 at start" in out
     ds = open_output(out_a, load=True)
@@ -138,9 +104,9 @@ def test_run_beach_writes_file_with_seed_and_overrides(capsys, tiny, tmp_path):
     assert not np.array_equal(ds.mean_length.values, c.mean_length.values)
 
 
-def test_run_experiment_and_plot(capsys, tmp_path):
+def test_run_experiment_and_plot(cli_run, tmp_path):
     out = tmp_path / "loops.nc"
-    code, text, _ = _run(capsys, "run", "paper_steady_state_loops", "--out", str(out), "--plot",
+    code, text, _ = cli_run("run", "paper_steady_state_loops", "--out", str(out), "--plot",
                          "--figures", str(tmp_path / "figs"))
     assert code == 0 and "type_II" in text
     assert (tmp_path / "figs" / "loops_steady_state.png").is_file()
@@ -148,15 +114,15 @@ def test_run_experiment_and_plot(capsys, tmp_path):
         assert ds.attrs["experiment_kind"] == "steady_state" and list(ds.run.values) == ["type_I", "type_II"]
 
 
-def test_default_output_goes_to_outputs(capsys, tmp_path, monkeypatch):
+def test_default_output_goes_to_outputs(cli_run, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code, out, _ = _run(capsys, "run", "paper_friction_attractor", "--quiet")
+    code, out, _ = cli_run("run", "paper_friction_attractor", "--quiet")
     assert code == 0 and (tmp_path / "outputs" / "paper_friction_attractor.nc").is_file()
     assert "wrote outputs/paper_friction_attractor.nc" in out
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
-def test_signal_stops_cleanly_and_marks_the_file(capsys, tiny, tmp_path, monkeypatch, sig):
+def test_signal_stops_cleanly_and_marks_the_file(cli_run, tiny, tmp_path, monkeypatch, sig):
     # deliver the signal to ourselves from inside the run (at the 7th step); the
     # driver must stop after that step and the file hold the completed output times
     real = cli.Progress.__call__
@@ -169,7 +135,7 @@ def test_signal_stops_cleanly_and_marks_the_file(capsys, tiny, tmp_path, monkeyp
     monkeypatch.setattr(cli.Progress, "__call__", hook)
     before = signal.getsignal(sig)
     out = tmp_path / "stopped.nc"
-    code, text, err = _run(capsys, "run", str(tiny), "--out", str(out), "--quiet")
+    code, text, err = cli_run("run", str(tiny), "--out", str(out), "--quiet")
     assert code == 1
     part = tmp_path / "stopped.partial.nc"
     assert "interrupted" in err and str(part) in err and "beachsim resume" in err and "Traceback" not in err
@@ -180,54 +146,54 @@ def test_signal_stops_cleanly_and_marks_the_file(capsys, tiny, tmp_path, monkeyp
     assert signal.getsignal(sig) is before  # the CLI's handlers are removed after the run
 
 
-def test_unexpected_error_exit_1_and_debug_traceback(capsys, monkeypatch, tmp_path):
+def test_unexpected_error_exit_1_and_debug_traceback(cli_run, monkeypatch, tmp_path):
     def boom(*a, **k):
         raise RuntimeError("something broke\nbadly")
 
     monkeypatch.setattr(runners, "run_experiment", boom)
-    code, _, err = _run(capsys, "run", "paper_friction_attractor", "--out", str(tmp_path / "x.nc"))
+    code, _, err = cli_run("run", "paper_friction_attractor", "--out", str(tmp_path / "x.nc"))
     line = _one_line_error(err)
     assert code == 1 and "something broke badly" in line and "--debug" in line
-    code, _, err = _run(capsys, "--debug", "run", "paper_friction_attractor", "--out", str(tmp_path / "x.nc"))
+    code, _, err = cli_run("--debug", "run", "paper_friction_attractor", "--out", str(tmp_path / "x.nc"))
     assert code == 1 and "Traceback" in err and "RuntimeError" in err
 
 
 # ------------------------------------------------------------------ plot, compare, paper-figures
-def test_plot_and_compare_beach_files(capsys, tmp_path):
+def test_plot_and_compare_beach_files(cli_run, tmp_path):
     from beachsim.plots.synthetic import synthetic_beach_dataset
 
     a, b = tmp_path / "a.nc", tmp_path / "b.nc"
     synthetic_beach_dataset(seed=1).to_netcdf(a)
     synthetic_beach_dataset(seed=2, grading=0.0).to_netcdf(b)
-    code, out, _ = _run(capsys, "plot", str(a), "--out", str(tmp_path / "p"))
+    code, out, _ = cli_run("plot", str(a), "--out", str(tmp_path / "p"))
     assert code == 0 and len(list((tmp_path / "p").glob("a_*.png"))) == 5
-    code, out, _ = _run(capsys, "compare", str(a), str(b), "--labels", "graded", "mixed",
+    code, out, _ = cli_run("compare", str(a), str(b), "--labels", "graded", "mixed",
                         "--out", str(tmp_path / "c"))
     names = sorted(f.name for f in (tmp_path / "c").glob("*.png"))
     assert code == 0 and names == [f"compare_graded_vs_mixed_{k}.png" for k in ("profiles", "summary", "time",
                                                                               "zingg")]
 
 
-def test_plot_and_compare_input_errors(capsys, tmp_path):
-    code, _, err = _run(capsys, "plot", str(tmp_path / "missing.nc"))
+def test_plot_and_compare_input_errors(cli_run, tmp_path):
+    code, _, err = cli_run("plot", str(tmp_path / "missing.nc"))
     assert code == 2 and "no such file" in _one_line_error(err)
     junk = tmp_path / "junk.nc"
     xr.Dataset({"a": ("t", [1.0, 2.0])}).to_netcdf(junk)
-    code, _, err = _run(capsys, "plot", str(junk))
+    code, _, err = cli_run("plot", str(junk))
     assert code == 2 and "not a beachsim output" in _one_line_error(err)
-    code, _, err = _run(capsys, "compare", str(junk))
+    code, _, err = cli_run("compare", str(junk))
     assert code == 2 and "at least two" in _one_line_error(err)
-    code, _, err = _run(capsys, "compare", str(junk), str(junk))
+    code, _, err = cli_run("compare", str(junk), str(junk))
     assert code == 2 and "mean_length" in _one_line_error(err)
 
 
-def test_paper_figures_subset(capsys, tmp_path):
-    code, out, _ = _run(capsys, "paper-figures", "--out", str(tmp_path), "--only", "fig3", "fig5b")
+def test_paper_figures_subset(cli_run, tmp_path):
+    code, out, _ = cli_run("paper-figures", "--out", str(tmp_path), "--only", "fig3", "fig5b")
     assert code == 0
     files = sorted(f.name for f in tmp_path.glob("*.png"))
     assert files[0] == "fig3_bracketing_friction10.png"
     assert files[1].startswith("fig5b_self_dual_friction_multi_fp0.5-0.8_nus1.245")
-    code, _, err = _run(capsys, "paper-figures", "--out", str(tmp_path), "--only", "fig99")
+    code, _, err = cli_run("paper-figures", "--out", str(tmp_path), "--only", "fig99")
     assert code == 2 and "fig99" in _one_line_error(err)
 
 

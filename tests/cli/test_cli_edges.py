@@ -10,12 +10,6 @@ from beachsim import cli
 from beachsim.beach import open_output
 
 
-def _run(capsys, *argv):
-    code = cli.main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def _error_line(err: str) -> str:
     lines = [s for s in err.splitlines() if s.strip()]
     assert len(lines) == 1 and "Traceback" not in err, err
@@ -24,7 +18,7 @@ def _error_line(err: str) -> str:
 
 @pytest.mark.parametrize("scene, attr, value", [("beach", "run_status", "interrupted"),
                                                 ("paper_steady_state_loops", "interrupted", 1)])
-def test_interrupt_message_names_an_attribute_the_file_has(capsys, tmp_path, monkeypatch, scene, attr, value):
+def test_interrupt_message_names_an_attribute_the_file_has(cli_run, tmp_path, monkeypatch, scene, attr, value):
     if scene == "beach":
         toml = tmp_path / "b.toml"
         toml.write_text('processes = ["transport"]\n[initial]\ncount = 50\n[time]\ndt = 0.01\nt_end = 0.2\n'
@@ -39,7 +33,7 @@ def test_interrupt_message_names_an_attribute_the_file_has(capsys, tmp_path, mon
 
     monkeypatch.setattr(cli.Progress, "__call__", hook)
     out = tmp_path / "x.nc"
-    code, _, err = _run(capsys, "run", scene, "--out", str(out), "--quiet")
+    code, _, err = cli_run("run", scene, "--out", str(out), "--quiet")
     assert code == 1
     expect = f'{attr} = "{value}"' if isinstance(value, str) else f"{attr} = {value}"
     assert f"global attribute {expect}" in err
@@ -48,19 +42,19 @@ def test_interrupt_message_names_an_attribute_the_file_has(capsys, tmp_path, mon
     assert open_output(part).attrs[attr] == value
 
 
-def test_plot_of_a_text_file_is_a_clear_error(capsys, tmp_path):
+def test_plot_of_a_text_file_is_a_clear_error(cli_run, tmp_path):
     p = tmp_path / "notes.nc"
     p.write_text("not netCDF\n")
-    code, _, err = _run(capsys, "plot", str(p))
+    code, _, err = cli_run("plot", str(p))
     line = _error_line(err)
     assert code == 2 and "not a netCDF file" in line and "backend" not in line
 
 
-def test_plot_draws_what_pde_writes(capsys, tmp_path):
+def test_plot_draws_what_pde_writes(cli_run, tmp_path):
     assert cli.main(["pde", "--axes", "0.83", "0.91", "1.0", "--abrader", "1", "1", "0.1", "--degree", "16",
                      "--out", str(tmp_path)]) == 0
     (nc,) = tmp_path.glob("*.nc")
-    code, out, _ = _run(capsys, "plot", str(nc), "--out", str(tmp_path / "figs"))
+    code, out, _ = cli_run("plot", str(nc), "--out", str(tmp_path / "figs"))
     assert code == 0 and (tmp_path / "figs" / f"{nc.stem}_pde_vs_box.png").is_file()
 
 
@@ -71,24 +65,24 @@ def test_pde_summary_explains_the_equal_time_difference(capsys, tmp_path):
     assert "at equal size y3" in out and "shrink at different speeds" in out and "shape comparison" in out
 
 
-def test_compare_with_an_experiment_file_says_what_it_is(capsys, tmp_path):
+def test_compare_with_an_experiment_file_says_what_it_is(capsys, cli_run, tmp_path):
     e = tmp_path / "e.nc"
     assert cli.main(["run", "paper_friction_attractor", "--out", str(e), "--quiet"]) == 0
     capsys.readouterr()
-    code, _, err = _run(capsys, "compare", str(e), str(e))
+    code, _, err = cli_run("compare", str(e), str(e))
     line = _error_line(err)
     assert code == 2 and "self_dual file" in line and "beachsim plot" in line
 
 
-def test_figures_without_plot_is_refused_before_running(capsys, tmp_path):
-    code, _, err = _run(capsys, "run", "paper_friction_attractor", "--out", str(tmp_path / "x.nc"),
+def test_figures_without_plot_is_refused_before_running(cli_run, tmp_path):
+    code, _, err = cli_run("run", "paper_friction_attractor", "--out", str(tmp_path / "x.nc"),
                         "--figures", str(tmp_path / "figs"))
     assert code == 2 and "add --plot" in _error_line(err)
     assert not list(tmp_path.iterdir())
 
 
-def test_unquoted_words_in_an_array_get_the_quoting_hint(capsys):
-    code, _, err = _run(capsys, "validate", "combined", "--set", "processes=[transport,abrasion]")
+def test_unquoted_words_in_an_array_get_the_quoting_hint(cli_run):
+    code, _, err = cli_run("validate", "combined", "--set", "processes=[transport,abrasion]")
     assert code == 2 and """--set 'processes=["transport", "abrasion"]'""" in _error_line(err)
-    code, out, _ = _run(capsys, "validate", "combined", "--set", 'processes=["transport", "abrasion"]')
+    code, out, _ = cli_run("validate", "combined", "--set", 'processes=["transport", "abrasion"]')
     assert code == 0 and "processes: transport, abrasion" in out

@@ -28,19 +28,10 @@ TIMING = ("member_wall_seconds", "member_attrs")
 
 
 @pytest.fixture(scope="module")
-def client():
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cl, \
-            Client(cl) as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
-def reference(client, tmp_path_factory):
+def reference(dask_client, tmp_path_factory):
     """The 2-case x 3-member ensemble on the 2-worker cluster, as a store."""
     out = tmp_path_factory.mktemp("ens") / "ref.zarr"
-    ensemble.run("combined", members=3, sweep=SWEEP, overrides=SMALL, client=client, out=out)
+    ensemble.run("combined", members=3, sweep=SWEEP, overrides=SMALL, client=dask_client, out=out)
     return out
 
 
@@ -108,10 +99,10 @@ def _kill_once_hook(marker: str):
     return KillOnce()
 
 
-def test_worker_killed_during_a_member(client, reference, tmp_path):
+def test_worker_killed_during_a_member(dask_client, reference, tmp_path):
     marker = tmp_path / "killed"
     out = tmp_path / "killed.zarr"
-    ensemble.run("combined", members=3, sweep=SWEEP, overrides=SMALL, client=client, out=out,
+    ensemble.run("combined", members=3, sweep=SWEEP, overrides=SMALL, client=dask_client, out=out,
                  hooks=[_kill_once_hook(str(marker))])
     assert marker.exists()  # a worker did die
     _assert_same(_data(reference), _data(out))
@@ -129,7 +120,7 @@ def _record_hook(folder: str):
     return Record()
 
 
-def test_resume_runs_only_missing_members(client, reference, tmp_path):
+def test_resume_runs_only_missing_members(dask_client, reference, tmp_path):
     out = tmp_path / "resumed.zarr"
     plan = ensemble.plan_ensemble("combined", members=3, sweep=SWEEP, overrides=SMALL)
     st.create(out, plan)
@@ -141,7 +132,7 @@ def test_resume_runs_only_missing_members(client, reference, tmp_path):
     ran = tmp_path / "ran"
     ran.mkdir()
     seen = []
-    ensemble.run("combined", members=3, sweep=SWEEP, overrides=SMALL, client=client, out=out,
+    ensemble.run("combined", members=3, sweep=SWEEP, overrides=SMALL, client=dask_client, out=out,
                  hooks=[_record_hook(str(ran))], progress=lambda d, n: seen.append((d, n)))
     missing = {(c, m) for c in range(2) for m in range(3)} - set(finished)
     expect = {f"{plan.seeds[m]}_{plan.cases[c].values['friction.fixed_point'][0]}" for c, m in missing}
@@ -150,14 +141,14 @@ def test_resume_runs_only_missing_members(client, reference, tmp_path):
     _assert_same(_data(reference), _data(out))
 
 
-def test_resume_refuses_another_ensemble(client, reference, tmp_path):
+def test_resume_refuses_another_ensemble(dask_client, reference, tmp_path):
     with pytest.raises(ensemble.StoreMismatch, match="different ensemble"):
-        ensemble.run("combined", members=2, sweep=SWEEP, overrides=SMALL, client=client, out=reference)
+        ensemble.run("combined", members=2, sweep=SWEEP, overrides=SMALL, client=dask_client, out=reference)
 
 
-def test_failed_member_is_recorded_and_others_continue(client, tmp_path, monkeypatch, capsys):
+def test_failed_member_is_recorded_and_others_continue(dask_client, tmp_path, monkeypatch, capsys):
     """A too-large step (one sub-step allowed) fails every member of that case, with the model's message."""
-    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", client.scheduler.address)
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", dask_client.scheduler.address)
     out = tmp_path / "fail.nc"
     args = ["ensemble", "combined", "--members", "2", "--sweep", "abrasion.max_substeps=1000,1", "--out", str(out),
             "--quiet"]
@@ -174,9 +165,9 @@ def test_failed_member_is_recorded_and_others_continue(client, tmp_path, monkeyp
     assert ds["abrasion.max_substeps"].values.tolist() == [1000, 1]
 
 
-def test_evaluate_members_in_memory(client):
+def test_evaluate_members_in_memory(dask_client):
     res = ensemble.evaluate("combined", [(SMALL, 5), (SMALL + ["abrasion.max_substeps=1"], 5), (SMALL, 5)],
-                            client=client, reduce=lambda ds: float(ds.mean_length.isel(time=-1).mean()))
+                            client=dask_client, reduce=lambda ds: float(ds.mean_length.isel(time=-1).mean()))
     assert [r.status for r in res] == ["completed", "failed", "completed"]
     assert res[0].value == res[2].value and np.isfinite(res[0].value)
     assert "max_substeps" in res[1].message
@@ -221,9 +212,9 @@ class Drift(Process):
 """
 
 
-def test_user_process_from_a_file_runs_on_the_workers(client, tmp_path, monkeypatch):
+def test_user_process_from_a_file_runs_on_the_workers(dask_client, tmp_path, monkeypatch):
     """``--process FILE.py:Class``: the workers load the file again; members equal single runs."""
-    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", client.scheduler.address)
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", dask_client.scheduler.address)
     (tmp_path / "my_drift.py").write_text(DRIFT)
     spec = f"{tmp_path / 'my_drift.py'}:Drift"
     scene = tmp_path / "windy.toml"

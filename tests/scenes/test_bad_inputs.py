@@ -13,33 +13,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import testkit
 from beachsim import cli
 from beachsim.beach.schema import SCHEMA
 from beachsim.config.keys import flat_keys
 from beachsim.scenes import ScenarioError, load_scene
 
-TINY = """# a tiny beach for the input tests
-title = "tiny"
-seed = 2
-processes = ["transport", "abrasion"]
-
-[domain]
-length = 8.0
-n_cells = 4
-
-[initial]
-count = 60
-length = 60.0
-
-[time]
-dt = 0.01
-t_end = 0.05
-output_every = 5
-
-[output]
-length_bins = 4
-shape_bins = 4
-"""
+#: the tiny beach of the input tests: 60 pebbles, 5 steps, no snapshots
+TINY = testkit.tiny_toml(seed=2, initial={"count": 60}, time={"t_end": 0.05},
+                         output={"length_bins": 4, "shape_bins": 4, "snapshot_times": testkit.DROP})
 
 
 @pytest.fixture
@@ -49,14 +31,8 @@ def tiny(tmp_path):
     return p
 
 
-def _main(capsys, *argv):
-    code = cli.main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def _invalid(capsys, *argv):
-    code, out, err = _main(capsys, *argv)
+def _invalid(cli_run, *argv):
+    code, out, err = cli_run(*argv)
     assert code == 2, (code, out, err)
     assert "Traceback" not in err and err.count("\n") == 1, err
     return err
@@ -72,19 +48,19 @@ def _invalid(capsys, *argv):
     (("seed = " + "9" * 400 + "\n").encode(), "seed: is above the allowed range"),
     (b"accuracy = [1]\n[experiment]\nkind = \"steady_state\"\n", "accuracy: must be a string"),
 ])
-def test_unreadable_scene_files_are_exit_2_naming_the_file(capsys, tmp_path, content, what):
+def test_unreadable_scene_files_are_exit_2_naming_the_file(cli_run, tmp_path, content, what):
     p = tmp_path / "bad.toml"
     p.write_bytes(content)
-    err = _invalid(capsys, "validate", p)
+    err = _invalid(cli_run, "validate", p)
     assert str(p) in err or "bad.toml" in err
     assert what in err
     assert len(err) < 400  # a 400-digit number is not echoed whole
 
 
-def test_empty_scene_names_beachsim_list(capsys, tmp_path):
+def test_empty_scene_names_beachsim_list(cli_run, tmp_path):
     p = tmp_path / "empty.toml"
     p.write_text("")
-    assert "beachsim list" in _invalid(capsys, "run", p, "--out", tmp_path / "x.nc")
+    assert "beachsim list" in _invalid(cli_run, "run", p, "--out", tmp_path / "x.nc")
     assert not (tmp_path / "x.nc").exists()
 
 
@@ -94,19 +70,19 @@ def test_empty_scene_names_beachsim_list(capsys, tmp_path):
     ("initial.count=1000000000", "initial.count"),
     ("transport.diffusivity=1.7e308", "transport.diffusivity"),
 ])
-def test_inputs_that_failed_after_validation_are_refused_by_validate(capsys, tiny, override, key):
-    err = _invalid(capsys, "validate", tiny, "--set", override)
+def test_inputs_that_failed_after_validation_are_refused_by_validate(cli_run, tiny, override, key):
+    err = _invalid(cli_run, "validate", tiny, "--set", override)
     assert f": {key}:" in err and str(tiny) in err
 
 
-def test_huge_supply_rate_names_the_rate(capsys, tiny):
-    err = _invalid(capsys, "validate", tiny, "--set", 'processes=["transport","abrasion","supply"]',
+def test_huge_supply_rate_names_the_rate(cli_run, tiny):
+    err = _invalid(cli_run, "validate", tiny, "--set", 'processes=["transport","abrasion","supply"]',
                    "--set", "supply.rate=1e300")
     assert ": supply.rate:" in err
 
 
-def test_many_cells_and_bins_names_the_keys_estimate_and_available_memory(capsys, tiny):
-    err = _invalid(capsys, "validate", tiny, "--set", "domain.n_cells=1000000", "--set", "output.shape_bins=200")
+def test_many_cells_and_bins_names_the_keys_estimate_and_available_memory(cli_run, tiny):
+    err = _invalid(cli_run, "validate", tiny, "--set", "domain.n_cells=1000000", "--set", "output.shape_bins=200")
     assert "domain.n_cells" in err and "output.shape_bins=200" in err
     assert re.search(r"needs about [\d.]+ GiB .* but [\d.]+ \w+ are available", err)
 
@@ -125,9 +101,9 @@ def test_deep_override_value_is_refused(tiny):
         load_scene(tiny, ["title=" + "[" * 2000 + "]" * 2000])
 
 
-def test_unparseable_title_with_plot_is_refused_before_the_run(capsys, tiny, tmp_path):
+def test_unparseable_title_with_plot_is_refused_before_the_run(cli_run, tiny, tmp_path):
     out = tmp_path / "t.nc"
-    err = _invalid(capsys, "run", tiny, "--set", 'title="bad $\\\\frac{$"', "--plot", "--out", out, "--quiet")
+    err = _invalid(cli_run, "run", tiny, "--set", 'title="bad $\\\\frac{$"', "--plot", "--out", out, "--quiet")
     assert ": title:" in err and str(tiny) in err
     assert not out.exists() and not (tmp_path / "t.partial.nc").exists()
 
