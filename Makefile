@@ -1,10 +1,10 @@
-# Quick start: `make run` and `make test`. Both create .venv when it is missing.
+# Quick start: `make run` and `make test` (`make test-fast` while working). All create .venv when it is missing.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench install clean dist docs test-oldest
+.PHONY: run test test-fast bench install clean dist docs test-oldest
 
 # numba's on-disk cache does not notice when a kernel's callee in another module changes:
 # key the cache directory by the package sources so a stale kernel is never loaded
@@ -21,8 +21,13 @@ install: $(STAMP)
 run: $(STAMP)
 	$(BIN)/python -m beachsim.cli.main_job
 
+# the whole suite, the tests marked slow included (README and CI: .ci/run)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# everything not marked slow: under 2 minutes on a 2-core machine, numba compilation included
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all
