@@ -187,6 +187,7 @@ Beach(cfg).run(sys.argv[1], checkpoint_outputs=1, checkpoint_seconds=None,
 """
 
 
+@pytest.mark.slow  # a child interpreter killed mid-run
 def test_sigkill_then_resume_gives_the_same_data(tmp_path):
     cfg = _scene(time={"t_end": 0.6})
     out = tmp_path / "killed.nc"

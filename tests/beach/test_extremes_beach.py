@@ -154,6 +154,7 @@ def _two_in_one_cell(dt, scheme, t_end=0.5):
     return u0, u, ds
 
 
+@pytest.mark.slow  # convergence orders over many step sizes
 def test_two_pebbles_in_one_cell_are_the_two_body_flow_with_the_scheme_order():
     nu = flows.critical_friction(0.5, 0.8)
     u0, _, _ = _two_in_one_cell(0.01, "euler")

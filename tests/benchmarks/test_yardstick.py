@@ -34,6 +34,7 @@ def _yardstick(seed, n, rate, rk4):
     return F, ys
 
 
+@pytest.mark.slow  # the benchmark's beach step at full size
 def test_yardstick_beach_step_conserves_volume_and_ids():
     F, ys = _yardstick(0, 3000, 50.0, 1)
     big = F[1] >= 1.0  # pebbles below the sand threshold at the start are dropped without booking
@@ -49,6 +50,7 @@ def test_yardstick_beach_step_conserves_volume_and_ids():
     assert np.all(R[alive, 4] > 0)  # shape time grew
 
 
+@pytest.mark.slow  # the benchmark's long multi-body loop
 def test_multibody_loop_follows_the_process():
     from benchmarks.bench_markov import _against_minimal
 

@@ -21,6 +21,9 @@ import twins
 from beachsim.calibration import calibrate
 from beachsim.observations import Targets, size_profile_of
 
+# slow: each twin experiment is a calibration of tens of beach runs on the 2-worker cluster
+pytestmark = pytest.mark.slow
+
 
 def _check(r, truth: dict):
     print("twin:", _report(r))  # the values, errors, runs and wall time the report quotes (pytest -s)

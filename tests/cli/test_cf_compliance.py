@@ -59,6 +59,7 @@ def _run_ok(*argv):
     assert cli.main(list(argv)) == 0
 
 
+@pytest.mark.slow  # the CF checker on a full beach file
 def test_beach_file_passes(suite, tmp_path):
     scene = tmp_path / "geo.toml"
     scene.write_text(TINY_GEO)

@@ -159,6 +159,7 @@ def test_unexpected_error_exit_1_and_debug_traceback(cli_run, monkeypatch, tmp_p
 
 
 # ------------------------------------------------------------------ plot, compare, paper-figures
+@pytest.mark.slow  # two runs and every figure of both
 def test_plot_and_compare_beach_files(cli_run, tmp_path):
     from beachsim.plots.synthetic import synthetic_beach_dataset
 
@@ -212,6 +213,7 @@ def test_progress_bar_text_and_quiet():
     assert buf.getvalue() == ""
 
 
+@pytest.mark.slow  # a fresh interpreter imports the package
 def test_python_dash_m_entry_point():
     r = subprocess.run([sys.executable, "-m", "beachsim", "validate", "paper_friction_saddle"],
                        capture_output=True, text=True, timeout=120)

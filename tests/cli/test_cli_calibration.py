@@ -93,6 +93,7 @@ def test_calibrate_fast_path_writes_a_runnable_scene(tmp_path, capsys):
     assert (out / "calibration.png").is_file()
 
 
+@pytest.mark.slow  # a calibration on its own cluster
 def test_calibrate_general_path_on_one_worker(tmp_path, scene, capsys):
     out = tmp_path / "face.nc"
     assert main(["run", str(scene), "--out", str(out), "--quiet", "--seed", "11"]) == 0

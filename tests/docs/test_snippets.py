@@ -46,7 +46,12 @@ def test_the_documents_have_snippets():
     assert {"README.md", "beach_model.md", "accuracy.md", "markov.md", "pde.md", "cli.md"} <= found
 
 
-@pytest.mark.parametrize("doc", [p for p in DOCS if python_blocks(p)], ids=lambda p: p.name)
+#: documents whose snippets take long (a PDE solve, an ensemble on a cluster, a full CLI run): slow
+SLOW_DOCS = {"pde.md", "ensembles.md", "cli.md"}
+
+
+@pytest.mark.parametrize("doc", [pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_DOCS else p
+                                 for p in DOCS if python_blocks(p)], ids=lambda p: p.name)
 def test_snippets_run(doc, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))

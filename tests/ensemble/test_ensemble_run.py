@@ -20,6 +20,9 @@ from beachsim.ensemble import store as st
 from beachsim.ensemble.member import MemberTask, run_member
 from beachsim.beach import open_output
 
+# slow: every test here runs members on worker processes (the shared 2-worker cluster, or its own)
+pytestmark = pytest.mark.slow
+
 SMALL = ["initial.count=400", "domain.n_cells=10", "time.t_end=0.2", "time.output_every=5",
          "output.snapshot_times=[0.0, 0.1]"]
 SWEEP = {"friction.fixed_point": [[0.5, 0.8], [0.45, 0.85]]}

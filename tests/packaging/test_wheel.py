@@ -22,6 +22,9 @@ import xarray as xr
 
 import beachsim
 
+# slow: builds the wheel and the sdist and installs them into a fresh venv (about a minute)
+pytestmark = pytest.mark.slow
+
 REPO = Path(__file__).resolve().parents[2]
 SCENES = sorted(p.stem for p in (REPO / "scenarios").glob("*.toml"))
 

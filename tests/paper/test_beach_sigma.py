@@ -8,6 +8,9 @@ from beachsim.multibody.experiments import SEGREGATION_CENTER, TARGET, determini
 from beachsim.beach import Beach
 from beachsim.paper.beach_sigma import convergence, sigma_scene
 
+# slow: statistical checks of the sigma limit on sorting beaches of thousands of pebbles
+pytestmark = pytest.mark.slow
+
 
 # ---------------------------------------------------------------- one cell = uncorrelated multi-body process
 def _one_cell(seed, n, steps, dt):

@@ -312,6 +312,7 @@ def test_compare_figures(ds):
 
 
 # ------------------------------------------------------------------ a whole file
+@pytest.mark.slow  # every figure of a file
 def test_plot_file_writes_every_applicable_figure(ds, tmp_path):
     p = tmp_path / "beach.nc"
     ds.to_netcdf(p)
