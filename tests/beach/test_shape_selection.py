@@ -89,6 +89,7 @@ def size_matched_positions(p, n_bins=10):
     return {n: (r[z == k].mean(), r[z == k].std() / np.sqrt((z == k).sum())) for k, n in enumerate(ZINGG_CLASSES)}
 
 
+@pytest.mark.slow  # a long graded beach
 def test_shape_grading_orders_the_zingg_classes():
     """The shipped scene on three seeds: at the same size, spheres (equant) and rods lie seaward of discs and
     blades (Bluck 1967), each gap more than 5 standard errors; the scene has no shape constant of its own."""

@@ -43,6 +43,7 @@ def _chi2_pvalue(observed, expected):
     return stats.chi2.sf(chi, observed.size - 1)
 
 
+@pytest.mark.slow  # chi-square on three seeds of long runs
 @pytest.mark.parametrize("law", list(LAWS))
 @pytest.mark.parametrize("shape_drift", [0.0, 0.3])
 def test_stationary_profile_matches_analytic(law, shape_drift):

@@ -13,6 +13,9 @@ import pytest
 
 from benchmarks.yardstick import NREC, Yardstick, check_pair_step
 
+# slow: the benchmark harness compiles and times its own loops (make bench runs them in full)
+pytestmark = pytest.mark.slow
+
 
 def test_pair_step_equals_the_model_pair_step():
     worst, mismatched, total = check_pair_step(n=150, seed=3)
@@ -34,7 +37,6 @@ def _yardstick(seed, n, rate, rk4):
     return F, ys
 
 
-@pytest.mark.slow  # the benchmark's beach step at full size
 def test_yardstick_beach_step_conserves_volume_and_ids():
     F, ys = _yardstick(0, 3000, 50.0, 1)
     big = F[1] >= 1.0  # pebbles below the sand threshold at the start are dropped without booking
@@ -50,7 +52,6 @@ def test_yardstick_beach_step_conserves_volume_and_ids():
     assert np.all(R[alive, 4] > 0)  # shape time grew
 
 
-@pytest.mark.slow  # the benchmark's long multi-body loop
 def test_multibody_loop_follows_the_process():
     from benchmarks.bench_markov import _against_minimal
 

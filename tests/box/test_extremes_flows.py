@@ -51,6 +51,7 @@ def test_start_at_the_sphere_exactly():
     np.testing.assert_array_equal(ds.y1.values, 1.0)
 
 
+@pytest.mark.slow  # compiles every fixed-step integrator
 def test_near_extinction_fixed_steps_refuse_rather_than_return_garbage():
     # rates grow like c / u^2: a step that is fine at the start is not near the end
     with pytest.raises(StepTooLargeError, match="dt="):

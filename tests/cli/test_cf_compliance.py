@@ -15,6 +15,9 @@ from compliance_checker.runner import CheckSuite
 from beachsim import cli
 from beachsim.beach import open_output
 
+# slow: the CF-1.11 checker (compliance-checker) on a written file of every kind
+pytestmark = pytest.mark.slow
+
 TINY_GEO = """title = "tiny geolocated"
 seed = 2
 processes = ["transport", "abrasion", "friction", "supply", "export"]
@@ -59,7 +62,6 @@ def _run_ok(*argv):
     assert cli.main(list(argv)) == 0
 
 
-@pytest.mark.slow  # the CF checker on a full beach file
 def test_beach_file_passes(suite, tmp_path):
     scene = tmp_path / "geo.toml"
     scene.write_text(TINY_GEO)

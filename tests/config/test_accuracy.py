@@ -227,6 +227,7 @@ def test_population_statistics():
 
 
 # ------------------------------------------------------------------ levels: error and cost
+@pytest.mark.slow  # every accuracy level, timed
 def test_multi_body_levels_order_the_weak_error_and_the_cost():
     """Each finer level cuts the weak error of mean y1 (against the mean-field limit) and costs more.
 
@@ -285,6 +286,7 @@ def test_beach_time_step_is_capped_by_the_operators_own_steps():
         assert cfg["time"]["dt"] * 400.0 < 1.0
 
 
+@pytest.mark.slow  # 4 seeds at every accuracy level, timed
 def test_beach_levels_order_the_weak_error_and_the_cost():
     """The combined scene at 1/20 of its pebbles to t = 2, 4 seeds, against Strang + RK4 at dt 0.00125.
 

@@ -36,6 +36,7 @@ def sweep_cases():
     return {"none": _summaries(None), "sigma=2": _summaries(2.0), "sigma=0.3": _summaries(0.3)}
 
 
+@pytest.mark.slow  # many multi-body paths
 def test_uncorrelated_draws_without_omission_do_not_converge(sweep_cases):
     summ = sweep_cases["none"]
     assert all(s["metric"] > 0.1 and s["n_reached"] >= 10 for s in summ), _report(summ)
@@ -56,6 +57,7 @@ def test_convergence_improves_with_segregation(sweep_cases):
     assert med["sigma=0.3"] < med["sigma=2"] < med["none"], med
 
 
+@pytest.mark.slow  # many multi-body paths
 def test_full_correlation_converges_like_the_deterministic_flow():
     """r = 1: every pebble meets copies of itself, so the population follows the self-dual flow."""
     summ = _summaries(None, draw="correlated", r=1.0, n=16)
@@ -101,6 +103,7 @@ def test_four_body_u_turn_with_zig_zag_only_where_the_abraders_disagree(seed):
     assert np.all(band[flips] | band[flips + 1])
 
 
+@pytest.mark.slow  # paths at shrinking steps
 def test_four_body_path_converges_to_the_mean_abrader_flow_as_dt_shrinks():
     det_min = float(mx.mean_abrader_steady_state()["y1"].min())
     dev = {dt: np.mean([abs(np.nanmin(mx.uturn_4body(seed=s, dt=dt)["y1"].values[:, 0]) - det_min)

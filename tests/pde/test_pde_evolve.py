@@ -51,6 +51,7 @@ def test_short_run_read_out_has_the_box_rates():
 
 
 # ---------------------------------------------------------------- representations agree
+@pytest.mark.slow  # two PDE solves to compare
 def test_support_and_radial_representations_agree_on_collisional_flow():
     T = np.linspace(0.02, 0.16, 8)       # extinction near t = 0.22
     kw = dict(b=0.3, c=0.09, degree=24, dt_factor=0.02, t_eval=T, t_end=T[-1], stop_fraction=None)
