@@ -25,9 +25,15 @@ run: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
-# everything not marked slow: under 2 minutes on a 2-core machine, numba compilation included
+# everything not marked slow, under 2 minutes on a 2-core machine from an empty numba cache: half of
+# that time is numba compiling, so two pytest processes run side by side, one on FAST_A and one on
+# the rest of tests/ (a new folder joins the second); the first one's report is printed after the second
+FAST_A := tests/beach tests/config tests/multibody tests/scenes
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow"
+	@$(BIN)/python -m pytest -q -m "not slow" -p no:cacheprovider $(FAST_A) > .test-fast-a.log 2>&1 & a=$$!; \
+	$(BIN)/python -m pytest -q -m "not slow" $(addprefix --ignore=,$(FAST_A)); b=$$?; \
+	wait $$a; ra=$$?; echo "---- $(FAST_A):"; cat .test-fast-a.log; rm -f .test-fast-a.log; \
+	test $$ra -eq 0 && test $$b -eq 0
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all
