@@ -30,9 +30,10 @@ test: $(STAMP)
 # the rest of tests/ (a new folder joins the second); the first one's report is printed after the second
 FAST_A := tests/beach tests/config tests/multibody tests/scenes
 test-fast: $(STAMP)
-	@$(BIN)/python -m pytest -q -m "not slow" -p no:cacheprovider $(FAST_A) > .test-fast-a.log 2>&1 & a=$$!; \
+	@log=$$(mktemp); \
+	$(BIN)/python -m pytest -q -m "not slow" -p no:cacheprovider $(FAST_A) > $$log 2>&1 & a=$$!; \
 	$(BIN)/python -m pytest -q -m "not slow" $(addprefix --ignore=,$(FAST_A)); b=$$?; \
-	wait $$a; ra=$$?; echo "---- $(FAST_A):"; cat .test-fast-a.log; rm -f .test-fast-a.log; \
+	wait $$a; ra=$$?; echo "---- $(FAST_A):"; cat $$log; rm -f $$log; \
 	test $$ra -eq 0 && test $$b -eq 0
 
 bench: $(STAMP)
