@@ -1,10 +1,10 @@
-# Quick start: `make run` and `make test`. Both create .venv when it is missing.
+# Quick start: `make run` and `make test` (`make test-fast` while working). All create .venv when it is missing.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench install clean dist docs test-oldest
+.PHONY: run test test-fast bench install clean dist docs test-oldest
 
 # numba's on-disk cache does not notice when a kernel's callee in another module changes:
 # key the cache directory by the package sources so a stale kernel is never loaded
@@ -21,8 +21,20 @@ install: $(STAMP)
 run: $(STAMP)
 	$(BIN)/python -m beachsim.cli.main_job
 
+# the whole suite, the tests marked slow included (README and CI: .ci/run)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# everything not marked slow, under 2 minutes on a 2-core machine from an empty numba cache: half of
+# that time is numba compiling, so two pytest processes run side by side, one on FAST_A and one on
+# the rest of tests/ (a new folder joins the second); the first one's report is printed after the second
+FAST_A := tests/beach tests/config tests/multibody tests/scenes
+test-fast: $(STAMP)
+	@log=$$(mktemp); \
+	$(BIN)/python -m pytest -q -m "not slow" -p no:cacheprovider $(FAST_A) > $$log 2>&1 & a=$$!; \
+	$(BIN)/python -m pytest -q -m "not slow" $(addprefix --ignore=,$(FAST_A)); b=$$?; \
+	wait $$a; ra=$$?; echo "---- $(FAST_A):"; cat $$log; rm -f $$log; \
+	test $$ra -eq 0 && test $$b -eq 0
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all

@@ -17,7 +17,7 @@ def _abrasion_scene(n, n_cells=1, *, seed=0, steps=1, dt=0.01, friction=True, sn
     return {"seed": seed, "processes": procs, "domain": {"length": float(n_cells), "n_cells": n_cells},
             "initial": {"count": n, "length_distribution": "loguniform", "min_length": 30.0, "max_length": 60.0,
                         "shape_distribution": "normal", "y1": 0.55, "y2": 0.8, "shape_sd": 0.1},
-            "abrasion": {"sand_threshold": 0.01, **abr},
+            "pebbles": {"sand_threshold": 0.01}, "abrasion": abr,
             "time": {"dt": dt, "t_end": steps * dt, "output_every": 1},
             "output": {"snapshot_times": [k * dt for k in range(0, steps + 1, snap_every)]}}
 
@@ -124,7 +124,7 @@ def test_invariants_ratios_sorted_sizes_never_grow(seed, law, y, transport, sche
 
 def test_pebbles_ground_to_sand_leave_and_book_their_volume():
     cfg = _abrasion_scene(400, n_cells=4, steps=40, dt=0.05, snap_every=40)
-    cfg["abrasion"]["sand_threshold"] = 3.0  # coarse threshold: many pebbles become sand
+    cfg["pebbles"]["sand_threshold"] = 3.0  # coarse threshold: many pebbles become sand
     ds = Beach(cfg).run()
     n0, n1 = int(ds["total_count"][0]), int(ds["total_count"][-1])
     assert n1 < n0

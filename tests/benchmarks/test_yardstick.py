@@ -13,6 +13,9 @@ import pytest
 
 from benchmarks.yardstick import NREC, Yardstick, check_pair_step
 
+# slow: the benchmark harness compiles and times its own loops (make bench runs them in full)
+pytestmark = pytest.mark.slow
+
 
 def test_pair_step_equals_the_model_pair_step():
     worst, mismatched, total = check_pair_step(n=150, seed=3)

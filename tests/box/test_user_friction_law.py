@@ -59,7 +59,7 @@ def _beach(law_name, nu_s, nu_r):
     cfg = {"seed": 3, "processes": ["abrasion", "friction"], "domain": {"length": 1.0, "n_cells": 1},
            "initial": {"count": 40, "length_distribution": "loguniform", "min_length": 30.0, "max_length": 60.0,
                        "shape_distribution": "normal", "y1": 0.55, "y2": 0.8, "shape_sd": 0.1},
-           "abrasion": {"sand_threshold": 0.01},
+           "pebbles": {"sand_threshold": 0.01},
            "friction": {"law": law_name, "nu_s": nu_s, "nu_r": nu_r},
            "time": {"dt": 0.05, "t_end": 0.5, "output_every": 1},
            "output": {"snapshot_times": [0.0, 0.5]}}

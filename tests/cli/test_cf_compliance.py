@@ -15,6 +15,9 @@ from compliance_checker.runner import CheckSuite
 from beachsim import cli
 from beachsim.beach import open_output
 
+# slow: the CF-1.11 checker (compliance-checker) on a written file of every kind
+pytestmark = pytest.mark.slow
+
 TINY_GEO = """title = "tiny geolocated"
 seed = 2
 processes = ["transport", "abrasion", "friction", "supply", "export"]
