@@ -10,6 +10,8 @@ from __future__ import annotations
 import copy
 import math
 
+import numpy as np
+
 #: the small beach of the engine tests (tests/beach/test_beach_run.py, test_sand.py): five cells,
 #: drifting transport, a supply and a sand threshold, 20 steps
 SMALL_BEACH = {"seed": 3, "processes": ["transport", "abrasion"], "domain": {"length": 5.0, "n_cells": 5},
@@ -92,3 +94,22 @@ def toml_text(cfg: dict, comment: str | None = None) -> str:
 def tiny_toml(comment: str = "a tiny beach for the tests", **sections) -> str:
     """The text of the tiny beach scene file, :data:`TINY_BEACH` with ``sections`` applied."""
     return toml_text(scene(TINY_BEACH, **sections), comment)
+
+
+def assert_same_data(a, b, *, bounds_as_coords: bool = False) -> None:
+    """Every variable and coordinate of dataset ``a`` equal bit for bit in ``b`` (NaN where NaN).
+
+    ``bounds_as_coords``: ``b`` was read with ``decode_coords="all"``, so the cell and bin bounds
+    are coordinates there (the data variables must still be the same).
+    """
+    if bounds_as_coords:
+        assert set(a.data_vars) <= set(b.variables) and set(b.data_vars) <= set(a.variables)
+    else:
+        assert set(a.variables) == set(b.variables)
+    for v in a.variables:
+        x, y = a[v].values, b[v].values
+        assert x.shape == y.shape, v
+        if x.dtype.kind == "f":
+            assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), v
+        else:
+            assert np.array_equal(x, y), v

@@ -17,7 +17,7 @@ from beachsim.beach import Beach, ResumeError, resume
 from beachsim.beach.engine import checkpoint as ck_mod
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.state import PebbleState
-from testkit import FRICTION10, TINY_BEACH, scene
+from testkit import FRICTION10, TINY_BEACH, assert_same_data, scene
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -30,18 +30,6 @@ def _scene(procs=("transport", "abrasion", "friction", "supply", "export"), **ov
     if "friction" in procs:
         cfg = scene(cfg, friction=FRICTION10)
     return scene(cfg, **over)
-
-
-def assert_same_data(a: xr.Dataset, b: xr.Dataset) -> None:
-    """Every variable and coordinate equal bit for bit (NaN where NaN)."""
-    assert set(a.variables) == set(b.variables)
-    for v in a.variables:
-        x, y = a[v].values, b[v].values
-        assert x.shape == y.shape, v
-        if x.dtype.kind == "f":
-            assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), v
-        else:
-            assert np.array_equal(x, y), v
 
 
 def _stop_after(k):

@@ -25,6 +25,7 @@ from beachsim.beach import Beach, check_writes, open_output, variables_table_mar
 from beachsim.beach.engine.tables import output_table_markdown
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.variables import Variable
+from testkit import assert_same_data
 from user_process_tagger import Tagger
 
 HERE = Path(__file__).resolve().parent
@@ -38,18 +39,6 @@ def _scene(**time_keys):
             "initial": {"count": 300}, "supply": {"rate": 200.0},
             "time": {"dt": 0.01, "t_end": 0.2, "output_every": 2, **time_keys},
             "output": {"snapshot_times": [0.0, 0.1, 0.2]}}
-
-
-def _same(a: xr.Dataset, b: xr.Dataset) -> None:
-    """Every data variable and coordinate of ``a`` equal bit for bit in ``b`` (bounds may be coordinates there)."""
-    assert set(a.data_vars) - set(b.variables) == set() and set(b.data_vars) - set(a.variables) == set()
-    for v in a.variables:
-        x, y = a[v].values, b[v].values
-        assert x.shape == y.shape, v
-        if x.dtype.kind == "f":
-            assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), v
-        else:
-            assert np.array_equal(x, y), v
 
 
 def test_declared_variables_reach_the_state_and_the_output():
@@ -108,13 +97,14 @@ def test_a_bad_declaration_is_refused_naming_it():
         Beach({"processes": ["abrasion", "twice"]}, processes={"twice": Twice}).run()
 
 
-def test_ensemble_store_holds_them(tmp_path, capsys):
+@pytest.mark.slow
+def test_ensemble_store_holds_them(tmp_path, capsys, dask_client):
     store = tmp_path / "e.zarr"
     scene = tmp_path / "tag.toml"
     scene.write_text('seed = 11\nprocesses = ["transport", "abrasion", "tagger"]\n[initial]\ncount = 200\n'
                      '[time]\ndt = 0.01\nt_end = 0.04\noutput_every = 2\n')
-    code = cli.main(["ensemble", str(scene), "--members", "2", "--workers", "1", "--out", str(store),
-                     "--process", SPEC, "--quiet"])
+    code = cli.main(["ensemble", str(scene), "--members", "2", "--scheduler", dask_client.scheduler.address,
+                     "--out", str(store), "--process", SPEC, "--quiet"])
     assert code == 0, capsys.readouterr().err
     with xr.open_zarr(store) as ds:
         assert {"mean_paint", "painted"} <= set(ds.data_vars)
@@ -168,4 +158,4 @@ def test_sigkill_then_cli_resume_is_bit_for_bit(tmp_path, capsys):
     ref = Beach(load_scene(str(scene), processes=PROCS).config, processes=PROCS).run()
     ds = open_output(out)
     assert {"mean_paint", "painted", "pebble_paint"} <= set(ds.variables)
-    _same(ref, ds)
+    assert_same_data(ref, ds, bounds_as_coords=True)

@@ -24,24 +24,16 @@ def _tiny(name: str) -> list[str]:
     return ["initial.count=120", f"time.t_end={2 * dt!r}", "time.output_every=1", "output.snapshot_times=[]"]
 
 
-@pytest.fixture(scope="module")
-def scheduler():
-    from distributed import LocalCluster
-
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
-        yield cl.scheduler_address
-
-
 def test_every_beach_scene_is_listed():
     assert {"sand_transport", "lithology_mix", "storm", "supply_and_export"} <= set(BEACH_SCENES)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", BEACH_SCENES)
-def test_ensemble_of_each_shipped_beach_scene(name, scheduler, tmp_path, capsys):
+def test_ensemble_of_each_shipped_beach_scene(name, dask_client, tmp_path, capsys):
     out = tmp_path / f"{name}.zarr"
     sets = [a for s in _tiny(name) for a in ("--set", s)]
-    code = cli.main(["ensemble", name, "--members", "2", *sets, "--scheduler", scheduler, "--out", str(out),
+    code = cli.main(["ensemble", name, "--members", "2", *sets, "--scheduler", dask_client.scheduler.address, "--out", str(out),
                      "--quiet"])
     assert code == 0, capsys.readouterr().err
     sc = load_scene(name, _tiny(name))
