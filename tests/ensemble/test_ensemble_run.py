@@ -234,41 +234,13 @@ def test_plot_ensemble_store(reference, tmp_path):
 #: a user's process in its own file (numpy only: the test is about loading it on the workers; the
 #: shipped example tests/beach/user_process_wind.py is compiled by numba, whose on-disk cache names the
 #: module it was compiled under, which other tests import under another name)
-DRIFT = """
-import numpy as np
-from beachsim.beach import Process
-from beachsim.beach.engine.state import ACTIVE, X
-from beachsim.config.keys import Key
-
-
-class Drift(Process):
-    \"\"\"Every active pebble moves landward at drift.speed (m per time unit), reflected at the berm.\"\"\"
-
-    name = "drift"
-    section_doc = "A constant landward drift."
-    parameters = {"speed": Key("float", 0.0, "m per time unit", "landward drift speed", lo=0.0)}
-    operator = "transport"
-    after = ("transport",)
-    reads = ("x", "status")
-    writes = ("x", "cell")
-    doc = "every active pebble moves landward by speed * dt"
-
-    def step(self, state, t, dt):
-        n, L, nc = state.n, self.ctx.length, self.ctx.n_cells
-        on = state.status[:n] == ACTIVE
-        x = state.F[X, :n] + self.params["speed"] * dt
-        x = np.where(x > L, 2.0 * L - x, x)
-        state.F[X, :n] = np.where(on, x, state.F[X, :n])
-        state.cell[:n] = np.where(on, np.clip((state.F[X, :n] * nc / L).astype(np.int64), 0, nc - 1),
-                                  state.cell[:n])
-"""
+DRIFT = Path(__file__).resolve().parents[1] / "calibration" / "user_drift.py"
 
 
 def test_user_process_from_a_file_runs_on_the_workers(dask_client, tmp_path, monkeypatch):
     """``--process FILE.py:Class``: the workers load the file again; members equal single runs."""
     monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", dask_client.scheduler.address)
-    (tmp_path / "my_drift.py").write_text(DRIFT)
-    spec = f"{tmp_path / 'my_drift.py'}:Drift"
+    spec = f"{DRIFT}:Drift"
     scene = tmp_path / "windy.toml"
     # the wind test scene of tests/beach/test_user_process.py, with this process
     scene.write_text('# a windy beach\nprocesses = ["transport", "drift"]\n[initial]\ncount = 300\n'
