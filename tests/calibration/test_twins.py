@@ -91,20 +91,20 @@ def _report(r):
     return {k: (round(r.values[k], 4), round(r.std[k], 4)) for k in r.values}, r.n_runs, round(r.wall_time, 1)
 
 
-def test_a_resumed_calibration_gives_the_same_result(client, tmp_path):
+def test_a_resumed_calibration_gives_the_same_result(dask_client, tmp_path):
     """``resume=``: a calibration that lost part of its members (an interruption) and is started again runs
     only the missing ones and ends with the uninterrupted result, bit for bit."""
     obs = twins.observe(twins.transport_scene(), 101, 80)
     t = Targets(profile=size_profile_of(obs), source="twin")
     args = (twins.transport_scene(), t, ["transport.restoring_rate=0.5:8"])
     kept = tmp_path / "kept"
-    full = calibrate(*args, members=2, seed=7, client=client, resume=kept)
+    full = calibrate(*args, members=2, seed=7, client=dask_client, resume=kept)
     files = sorted(kept.glob("member-*.pkl"))
     assert len(files) == full.n_runs  # every member kept, once
     for f in files[::2]:
         f.unlink()
     t0 = time.monotonic()
-    again = calibrate(*args, members=2, seed=7, client=client, resume=kept)
+    again = calibrate(*args, members=2, seed=7, client=dask_client, resume=kept)
     assert len(list(kept.glob("member-*.pkl"))) == full.n_runs
     assert again.values == full.values and again.std == full.std and again.misfit == full.misfit
     assert again.history == full.history and again.n_runs == full.n_runs

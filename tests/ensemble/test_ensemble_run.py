@@ -177,10 +177,10 @@ def test_evaluate_members_in_memory(dask_client):
     assert "max_substeps" in res[1].message
 
 
-def test_evaluate_reduce_reads_the_final_pebbles(client):
+def test_evaluate_reduce_reads_the_final_pebbles(dask_client):
     """``final_pebbles=True``: the worker's reduce gets the member's final pebbles, the same bit for bit as a
     single run's ``Beach.pebbles()`` (what calibration's pebble samples compare with)."""
-    res = ensemble.evaluate("combined", [(SMALL, 5), (SMALL, 6)], client=client, final_pebbles=True,
+    res = ensemble.evaluate("combined", [(SMALL, 5), (SMALL, 6)], client=dask_client, final_pebbles=True,
                             reduce=lambda ds, p: (p["x"], p["u3"], int(ds["count"].isel(time=-1).sum())))
     assert [r.status for r in res] == ["completed", "completed"]
     for r, seed in zip(res, (5, 6)):
@@ -191,26 +191,26 @@ def test_evaluate_reduce_reads_the_final_pebbles(client):
         assert np.array_equal(x, one["x"]) and np.array_equal(u3, one["u3"]) and count == x.size
     assert not np.array_equal(res[0].value[1], res[1].value[1])  # two seeds, two beaches
     with pytest.raises(ValueError, match="final_pebbles=True: give the reduce"):
-        ensemble.evaluate("combined", [(SMALL, 5)], client=client, final_pebbles=True)
+        ensemble.evaluate("combined", [(SMALL, 5)], client=dask_client, final_pebbles=True)
     with pytest.raises(ValueError, match="members\\[0\\]: the overrides must be a list"):
-        ensemble.evaluate("combined", [("initial.count=400", 5)], client=client)
+        ensemble.evaluate("combined", [("initial.count=400", 5)], client=dask_client)
 
 
 def _last_mean(ds):
     return ds.mean_length.isel(time=-1).values
 
 
-def test_evaluate_resumes_from_its_directory(client, tmp_path):
+def test_evaluate_resumes_from_its_directory(dask_client, tmp_path):
     """``resume=``: finished members are kept and not run again (progress starts at their count); a failed
     member, another seed or another reduction runs; kept results are the same bit for bit."""
     members = [(SMALL, 5), (SMALL + ["abrasion.max_substeps=1"], 5), (SMALL, 6)]
     seen = []
-    first = ensemble.evaluate("combined", members, client=client, reduce=_last_mean, resume=tmp_path / "kept",
+    first = ensemble.evaluate("combined", members, client=dask_client, reduce=_last_mean, resume=tmp_path / "kept",
                               progress=lambda d, t: seen.append((d, t)))
     assert [r.status for r in first] == ["completed", "failed", "completed"] and seen[0] == (0, 3)
     assert len(list((tmp_path / "kept").glob("member-*.pkl"))) == 2  # the failed member is not kept
     seen.clear()
-    again = ensemble.evaluate("combined", members[::-1], client=client, reduce=_last_mean, resume=tmp_path / "kept",
+    again = ensemble.evaluate("combined", members[::-1], client=dask_client, reduce=_last_mean, resume=tmp_path / "kept",
                               progress=lambda d, t: seen.append((d, t)))
     assert seen[0] == (2, 3)  # only the failed member ran again
     assert [r.status for r in again] == ["completed", "failed", "completed"]
@@ -218,7 +218,7 @@ def test_evaluate_resumes_from_its_directory(client, tmp_path):
     assert np.array_equal(again[0].value, first[2].value, equal_nan=True)
     assert np.array_equal(again[2].value, first[0].value, equal_nan=True)
     seen.clear()
-    other = ensemble.evaluate("combined", [(SMALL, 5)], client=client, resume=tmp_path / "kept",
+    other = ensemble.evaluate("combined", [(SMALL, 5)], client=dask_client, resume=tmp_path / "kept",
                               reduce=lambda ds: float(ds.mean_length.isel(time=-1).mean()),
                               progress=lambda d, t: seen.append((d, t)))
     assert seen[0] == (0, 1) and other[0].ok  # another reduction: not the kept result

@@ -325,7 +325,17 @@ def test_sigma_sweep_experiment_layout_and_stop(tmp_path):
 
 def test_docs_scenarios_md_is_up_to_date():
     doc = Path(__file__).resolve().parents[2] / "docs" / "scenarios.md"
-    assert not sc.update_doc(doc, check=True), "regenerate with: beachsim schema --update-doc docs/scenarios.md"
+    if sc.update_doc(doc, check=True):
+        import difflib
+
+        from beachsim.scenes.docs import DOC_BLOCKS
+
+        text = doc.read_text()
+        diff = [line for name, make in DOC_BLOCKS.items() if f"<!-- generated: {name} -->" in text
+                for line in difflib.unified_diff(text.split(f"<!-- generated: {name} -->")[1].split(
+                    f"<!-- end generated: {name} -->")[0].strip().splitlines(), make().strip().splitlines(),
+                    name, "generated", lineterm="", n=0)]
+        pytest.fail("regenerate with: beachsim schema --update-doc docs/scenarios.md\n" + "\n".join(diff[:20]))
 
 
 def test_update_doc_rewrites_only_the_generated_blocks(tmp_path):
