@@ -62,6 +62,9 @@ def test_snippets_run(doc, tmp_path, monkeypatch):
         assert main(["run", "combined", "--set", "initial.count=400", "--set", "time.t_end=0.2",
                      "--out", "outputs/combined.nc", "--quiet"]) == 0
     namespace: dict = {"__name__": f"snippets_{doc.stem}"}
+    from beachsim.box import friction as fr
+
+    laws_before = set(fr.friction_law_names())
     try:
         for n, (line, code, skipped) in enumerate(python_blocks(doc)):
             if skipped:
@@ -76,6 +79,8 @@ def test_snippets_run(doc, tmp_path, monkeypatch):
                                      f"{type(e).__name__}: {e}") from e
     finally:
         sys.modules.pop("my_processes", None)
+        for name in set(fr.friction_law_names()) - laws_before:  # a doc's example law is the doc's only
+            fr.unregister_friction_law(name)
         import matplotlib.pyplot as plt
         plt.close("all")
     assert os.getcwd() == str(tmp_path)
