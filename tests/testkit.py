@@ -113,3 +113,26 @@ def assert_same_data(a, b, *, bounds_as_coords: bool = False) -> None:
             assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), v
         else:
             assert np.array_equal(x, y), v
+
+
+def sigkill(proc, ready) -> int:
+    """Wait until ``ready()`` (polled every 20 ms, at most 240 s), then SIGKILL the child ``proc``; its return code.
+
+    The child must still be running when it is killed (a run that ended first proves nothing).
+    """
+    import os
+    import signal
+    import time
+
+    try:
+        deadline = time.monotonic() + 240
+        while not ready() and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.02)
+        if proc.poll() is not None:
+            raise AssertionError(f"the child ended (code {proc.returncode}) before it could be killed")
+        os.kill(proc.pid, signal.SIGKILL)
+        return proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)

@@ -17,7 +17,7 @@ from beachsim.beach import Beach, ResumeError, resume
 from beachsim.beach.engine import checkpoint as ck_mod
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.state import PebbleState
-from testkit import FRICTION10, TINY_BEACH, assert_same_data, scene
+from testkit import FRICTION10, TINY_BEACH, assert_same_data, scene, sigkill
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -190,16 +190,13 @@ def test_sigkill_then_resume_gives_the_same_data(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-c", _CHILD.format(cfg=cfg), str(out)], stdout=subprocess.PIPE,
                             env=env, text=True)
-    try:
-        line = proc.stdout.readline()
-        assert line.strip() == "checkpointed"
+
+    def ready():
+        assert proc.stdout.readline().strip() == "checkpointed"
         time.sleep(0.12)  # a couple of steps past the checkpoint
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == -signal.SIGKILL and not out.exists()
+        return True
+
+    assert sigkill(proc, ready) == -signal.SIGKILL and not out.exists()
     with xr.open_dataset(OutputPaths(out).partial) as part:
         assert part.attrs["run_status"] == "running"
     ds = resume(out)

@@ -13,7 +13,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,7 @@ from beachsim.beach import Beach, check_writes, open_output, variables_table_mar
 from beachsim.beach.engine.tables import output_table_markdown
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.variables import Variable
-from testkit import assert_same_data
+from testkit import assert_same_data, sigkill
 from user_process_tagger import Tagger
 
 HERE = Path(__file__).resolve().parent
@@ -139,18 +138,8 @@ def test_sigkill_then_cli_resume_is_bit_for_bit(tmp_path, capsys):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(HERE), os.environ.get("PYTHONPATH", "")]))
     proc = subprocess.Popen([sys.executable, "-c", _CHILD, "run", str(scene), "--out", str(out), "--quiet",
                              "--process", SPEC, "--checkpoint-outputs", "1"], env=env)
-    try:
-        deadline = time.monotonic() + 240
-        while not paths.checkpoint.exists() and time.monotonic() < deadline and proc.poll() is None:
-            time.sleep(0.05)
-        time.sleep(0.3)  # a few steps past a checkpoint
-        assert proc.poll() is None, "the run ended before it could be killed"
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == -signal.SIGKILL and not out.exists()
+    # killed as soon as the first checkpoint is there: the run is then between two output times
+    assert sigkill(proc, paths.checkpoint.exists) == -signal.SIGKILL and not out.exists()
     assert cli.main(["resume", str(out), "--process", SPEC, "--quiet"]) == 0
     capsys.readouterr()
     from beachsim.scenes import load_scene
