@@ -341,7 +341,9 @@ class Beach:
         attrs["config_json"] = json.dumps(cfg, sort_keys=True)
         attrs["history"] = f"{attrs.get('history', '')}; resumed at step {step} by beachsim {__version__}"
         w = ck.meta["writer"]
-        n_time = 1 + step // every  # an extended run drops a completed run's last record off the output grid
+        # the records through the checkpoint's step in the resumed scene (an extended run drops a completed
+        # run's last record when it is off the output grid): the rule the driver writes by
+        n_time = Driver.records_through(step, every, n_new)
         digests = dict(w.get("digests") or {})
         if n_time != w["n_time"]:
             digests = {k: v for k, v in digests.items() if k not in ("time", *self._diagnostics(procs).names)}

@@ -95,6 +95,17 @@ class Driver:
         self.next_snap = 0  # snapshot times done (a checkpoint records it)
 
     @staticmethod
+    def records_through(step: int, every: int, n_steps: int) -> int:
+        """Output records a run has written once step ``step`` is done (0: the t = 0 record only).
+
+        Records are written at step 0, every ``every`` steps and at the last
+        step ``n_steps``; the one rule that a resumed run's copy of the earlier
+        records and the driver's own writes both follow, so a resumed file holds
+        exactly the records of a run without interruption.
+        """
+        return 1 + step // every + (1 if step == n_steps and step % every else 0)
+
+    @staticmethod
     def steps_of(cfg) -> int:
         """Steps of a validated scene: ``t_end / dt`` rounded up."""
         tm = cfg["time"]
@@ -148,7 +159,8 @@ class Driver:
             Polled between steps (module docstring).
         start, next_snap : int
             Resume after step ``start`` (the state already holds it, the
-            writer its records) with ``next_snap`` snapshot times done; 0 is a
+            writer the :meth:`records_through` ``start`` records) with
+            ``next_snap`` snapshot times done; 0 with an empty writer is a
             fresh run (the t = 0 record is written).
         checkpoint : beachsim.beach.engine.checkpoint.Checkpointer, optional
             Called after every step (``after_step(driver, k, output)``) and
@@ -164,9 +176,12 @@ class Driver:
         started = datetime.datetime.now(datetime.timezone.utc)
         self.steps_done = start
         try:
-            if start == 0:
+            held, due = self.writer.n_time, self.records_through(start, self.every, self.n_steps)
+            if held == 0 and start == 0:  # a fresh run (a resume stopped at step 0 holds its t = 0 record)
                 self._output(0)
-                next_snap = self._snapshots(0, 0)
+            elif held != due:
+                raise RuntimeError(f"the writer holds {held} output records; after step {start} a run holds {due}")
+            next_snap = self._snapshots(0, next_snap)  # at most once: a resumed run has done its snapshot at 0
             self.next_snap = next_snap
             dt = self.dt
             for k in range(start + 1, self.n_steps + 1):

@@ -118,6 +118,11 @@ class MemoryWriter:
         self.snap_times: list[float] = []
         self.snap: dict[str, list] = {k: [] for k in self.snapshot_vars}
 
+    @property
+    def n_time(self) -> int:
+        """Records written so far."""
+        return len(self.times)
+
     def write(self, t: float, record: dict) -> None:
         self.times.append(float(t))
         for k in self.names:
