@@ -23,7 +23,7 @@ import tempfile
 
 import numpy as np
 
-SKIP_ATTRS = {"history", "wall_seconds"}
+SKIP_ATTRS = {"history", "wall_seconds", "run_id"}
 EXPERIMENT_SETS = {"paper_sigma_sweep": ["sweep.n_seeds=1", "sweep.n_pebbles=16", "sweep.sigmas=[inf, 1.0]",
                                          "sweep.tau=0.05"]}
 

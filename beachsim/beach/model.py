@@ -4,6 +4,7 @@ from __future__ import annotations
 import datetime
 import json
 import os
+import uuid
 import warnings
 
 import numba
@@ -16,9 +17,9 @@ from beachsim.beach.engine.diagnostics import SNAPSHOT_READS
 from beachsim.beach.engine.driver import Driver
 from beachsim.beach.engine.process import Context, link, make_rngs
 from beachsim.beach.engine.state import PebbleState
-from beachsim.beach.engine.checkpoint import Checkpoint, Checkpointer, ResumeError, check_same_code, \
-    check_same_scene, code_digest, process_numbers, read_attr
-from beachsim.beach.engine.output_files import OutputPaths, check_target, replace_target
+from beachsim.beach.engine.checkpoint import Checkpoint, CheckpointDamaged, Checkpointer, ResumeError, \
+    check_same_code, check_same_scene, code_digest, process_numbers, read_attr
+from beachsim.beach.engine.output_files import OutputPaths, check_target, lock_target, replace_target
 from beachsim.beach.engine.writer import MemoryWriter, NetCDFWriter, RecordsDamaged
 from beachsim.beach.memory import check_resources
 from beachsim.beach.population import add_population
@@ -213,13 +214,18 @@ class Beach:
             self._drive(procs, state, diag, writer, hooks, stop)
             return writer.dataset()
         paths = check_target(out, overwrite=overwrite)
-        paths.target.parent.mkdir(parents=True, exist_ok=True)
-        paths.checkpoint.unlink(missing_ok=True)  # an earlier run's: this run starts the partial file again
-        paths.journal.unlink(missing_ok=True)
-        ctx, procs, state = self._build()
-        attrs = self._attrs(procs, state)
-        ckpt = self._checkpointer(paths, ctx, attrs, checkpoint_seconds, checkpoint_outputs, process_numbers(procs))
-        return self._run_to_file(paths, procs, state, attrs, hooks, stop, load, ckpt)
+        with lock_target(paths):  # one run per target: a second exits at once, before touching any file
+            paths = check_target(out, overwrite=overwrite)  # as found once the lock is held
+            paths.target.parent.mkdir(parents=True, exist_ok=True)
+            paths.checkpoint.unlink(missing_ok=True)  # an earlier run's: this run starts the partial file again
+            paths.journal.unlink(missing_ok=True)
+            ctx, procs, state = self._build()
+            attrs = self._attrs(procs, state)
+            # which run wrote a file: a resume continues a file only with that run's checkpoint
+            attrs["run_id"] = uuid.uuid4().hex
+            ckpt = self._checkpointer(paths, ctx, attrs, checkpoint_seconds, checkpoint_outputs,
+                                      process_numbers(procs))
+            return self._run_to_file(paths, procs, state, attrs, hooks, stop, load, ckpt)
 
     def _checkpointer(self, paths, ctx, attrs, seconds, outputs, baseline, final=False):
         meta = {"config_json": json.dumps(self.config, sort_keys=True), "attrs": attrs,
@@ -302,6 +308,31 @@ class Beach:
         paths = OutputPaths.of(out)
         check_target(paths.target)
         check_resources(cfg, self.source, processes=self.classes)
+        kw = dict(stop=stop, load=load, hooks=hooks, checkpoint_seconds=checkpoint_seconds,
+                  checkpoint_outputs=checkpoint_outputs)
+        with lock_target(paths):  # one run per target (the run it may start again takes the same lock)
+            return self._resume(paths, force, kw)
+
+    def _refuse_shorter(self, paths) -> None:
+        """A completed result at the target is never replaced by a shorter run (ResumeError)."""
+        t = paths.target
+        if not t.is_file():
+            return
+        try:
+            status, steps = read_attr(t, "run_status"), int(read_attr(t, "steps_done"))
+        except (ResumeError, ValueError, TypeError):
+            return  # not a completed beachsim output: nothing to keep
+        n_new = Driver.steps_of(self.config)
+        if status == "completed" and steps > n_new:
+            dt = self.config["time"]["dt"]
+            raise ResumeError(f"{t}: holds a completed run to t = {steps * dt:g} ({steps} steps); resuming to "
+                              f"time.t_end = {self.config['time']['t_end']!r} would replace it with a shorter "
+                              f"one: give time.t_end >= {steps * dt:g}, or run the shorter scene to another "
+                              "file with 'beachsim run --out'")
+
+    def _resume(self, paths, force, kw):
+        cfg = self.config
+        self._refuse_shorter(paths)
         if not paths.checkpoint.is_file():
             src = paths.partial if paths.partial.is_file() else paths.target
             if not src.is_file():
@@ -312,15 +343,24 @@ class Beach:
             except ResumeError:  # killed before the file's header was flushed: this scene is all there is
                 saved = cfg
             check_same_scene(saved, cfg, str(src), force)
+            if src == paths.target and read_attr(src, "run_status") == "completed" and \
+                    int(read_attr(src, "steps_done")) == Driver.steps_of(cfg):
+                self.resumed_from = Driver.steps_of(cfg)
+                return open_output(paths.target, load=kw["load"], decode_coords="all")  # nothing left to do
             self.resumed_from = 0
             # no checkpoint (a short run, or killed before the first): the run is deterministic, start again
-            return self.run(paths.target, stop=stop, load=load, hooks=hooks, overwrite=True,
-                            checkpoint_seconds=checkpoint_seconds, checkpoint_outputs=checkpoint_outputs)
+            return self.run(paths.target, overwrite=True, **kw)
         ck = Checkpoint(paths.checkpoint)
-        self.resumed_from = ck.meta["step"]
         check_same_scene(ck.config, cfg, str(paths.checkpoint), force)
         check_same_code(ck.meta, str(paths.checkpoint), force)
-        step, every = ck.meta["step"], cfg["time"]["output_every"]
+        try:
+            saved_cfg = validate_config(ck.config, str(paths.checkpoint), processes=self.classes)
+        except ConfigError as e:
+            raise CheckpointDamaged(paths.checkpoint, f"its scene does not validate ({e})") from None
+        ck.check(Driver.steps_of(saved_cfg), saved_cfg["time"]["output_every"],
+                 len(saved_cfg["output"]["snapshot_times"]), Driver.records_through)
+        self.resumed_from = step = ck.meta["step"]
+        every = cfg["time"]["output_every"]
         n_new = Driver.steps_of(cfg)
         if step > n_new:
             raise ResumeError(f"{paths.checkpoint}: the checkpoint is at step {step} (t = {step * cfg['time']['dt']!r})"
@@ -329,10 +369,11 @@ class Beach:
         if not src.is_file():
             raise ResumeError(f"{paths.checkpoint}: the output it continues ({paths.partial.name} or "
                               f"{paths.target.name}) is missing")
+        self._check_same_run(ck, src, force)
         if step == n_new:  # complete already (killed between the last checkpoint and the rename?)
             if src == paths.partial and read_attr(src, "run_status") == "completed":
                 replace_target(paths)
-            return open_output(paths.target, load=load, decode_coords="all")
+            return open_output(paths.target, load=kw["load"], decode_coords="all")
         ctx, procs = self._build_processes()
         baseline = process_numbers(procs)
         state = PebbleState(ctx.n_cells, capacity=16, registry=self.registry)
@@ -351,16 +392,27 @@ class Beach:
         if w.get("journal_bytes") and n_time == w["n_time"] and paths.journal.is_file():
             journal = (paths.journal, w["journal_bytes"])
         copy = (src, n_time, w["n_snap"], w["n_obs"], digests, journal)
-        ckpt = self._checkpointer(paths, ctx, attrs, checkpoint_seconds, checkpoint_outputs, baseline, final=True)
+        ckpt = self._checkpointer(paths, ctx, attrs, kw["checkpoint_seconds"], kw["checkpoint_outputs"], baseline,
+                                  final=True)
         try:
-            return self._run_to_file(paths, procs, state, attrs, hooks, stop, load, ckpt, copy=copy, start=step,
-                                     next_snap=ck.meta["next_snap"])
+            return self._run_to_file(paths, procs, state, attrs, kw["hooks"], kw["stop"], kw["load"], ckpt,
+                                     copy=copy, start=step, next_snap=ck.meta["next_snap"])
         except RecordsDamaged as e:  # HDF5 files are not crash-safe: the run is deterministic, so start again
             warnings.warn(f"{e}; running the scene again from t = 0 (same result, more time)", RuntimeWarning,
-                          stacklevel=2)
+                          stacklevel=3)
             self.resumed_from = 0
-            return self.run(paths.target, stop=stop, load=load, hooks=hooks, overwrite=True,
-                            checkpoint_seconds=checkpoint_seconds, checkpoint_outputs=checkpoint_outputs)
+            return self.run(paths.target, overwrite=True, **kw)
+
+    @staticmethod
+    def _check_same_run(ck, src, force: bool) -> None:
+        """The checkpoint must be the one of the run that wrote ``src`` (its ``run_id``), unless ``force``."""
+        mine = ck.meta["attrs"].get("run_id")
+        try:
+            theirs = read_attr(src, "run_id")
+        except ResumeError:
+            return  # a file killed before its header reached the disk: its records are copied from the journal
+        if mine != theirs and not force:
+            raise CheckpointDamaged(ck.path, f"it was written by run {mine}, {src} by run {theirs}")
 
     def pebbles(self) -> dict:
         """Copies of the per-pebble variables of the active pebbles after :meth:`run` (by name)."""

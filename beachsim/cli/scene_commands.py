@@ -81,7 +81,7 @@ def cmd_run(args) -> int:
         raise InvalidInput(f"--figures {args.figures!r} sets where --plot writes the figures; add --plot "
                            "(or drop --figures)")
     sc = _load(args)  # validates: nothing is written before this succeeds
-    out = Path(args.out) if args.out else sc.scene_kind.default_out(sc)
+    out = args.out if args.out is not None else sc.scene_kind.default_out(sc)  # "" is refused, not the default
     paths = check_target(out, scene_path=sc.path, overwrite=args.overwrite)
     if args.plot:
         _check_title(sc)

@@ -134,11 +134,12 @@ def test_every_state_array_and_user_stream_is_saved(tmp_path):
         class writer:
             n_time, n_snap, n_obs = 2, 0, 0
 
-    arrays, meta = ck_mod.capture(Drv, ctx, {"config_json": "{}"})
+    arrays, meta = ck_mod.capture(Drv, ctx, {"config_json": "{}", "attrs": {}})
     p = tmp_path / "c.checkpoint.npz"
     ck_mod.save(p, arrays, meta)
     back = ck_mod.Checkpoint(p)
     st2 = PebbleState(3, 16, registry=reg)
+    st2.lithology = np.zeros(16, dtype=np.int16)  # as the state's constructor would make it
     ctx2 = Context(length=1.0, n_cells=3, dx=1 / 3, rngs=make_rngs(99, streams), names=(), seed=99)
     back.restore(st2, ctx2, {})
     assert np.array_equal(st2.lithology, st.lithology) and st2.lithology.dtype == np.int16

@@ -49,7 +49,7 @@ def test_resume_refusals_exit_2(cli_run, tiny, tmp_path):
     code, _, err = cli_run("resume", out, "--set", "abrasion.rate=3.0")
     assert code == 2 and "abrasion.rate: the scene differs" in err and "--force" in err
     code, _, err = cli_run("resume", out, "--set", "time.t_end=0.1")
-    assert code == 2 and "after time.t_end" in err
+    assert code == 2 and "would replace it with a shorter one" in err
     code, _, err = cli_run("resume", tmp_path / "nothing.nc")
     assert code == 2 and "nothing to resume" in err
     code, text, _ = cli_run("resume", out, "--set", "time.t_end=0.4", "--quiet")

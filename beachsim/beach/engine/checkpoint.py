@@ -46,6 +46,14 @@ class ResumeError(ValueError):
     """A run that cannot be resumed as asked (one line naming the file and why; exit code 2)."""
 
 
+class CheckpointDamaged(ResumeError):
+    """A checkpoint that cannot be read, does not hang together, or is not this run's (exit code 2)."""
+
+    def __init__(self, path, why: str):
+        super().__init__(f"{path}: {why}; the checkpoint is damaged or not this run's: delete it and resume "
+                         "again, which runs the scene from t = 0 (the same result, in more time)")
+
+
 def _flat(d: dict, pre: str = "") -> dict:
     out = {}
     for k, v in d.items():
@@ -206,45 +214,131 @@ class Checkpoint:
         self.path = Path(path)
         try:
             with np.load(self.path, allow_pickle=False) as z:
+                if not hasattr(z, "files"):
+                    raise ValueError("not a numpy archive")
                 self.meta = json.loads(bytes(z["meta"]).decode())
                 self.arrays = {k: z[k] for k in z.files if k != "meta"}
-        except (OSError, ValueError, KeyError) as e:
-            raise ResumeError(f"{self.path}: not a readable beachsim checkpoint ({e})") from None
+        except FileNotFoundError:
+            raise ResumeError(f"{self.path}: no such checkpoint") from None
+        # a truncated or bit-flipped archive fails its zip CRC (BadZipFile), its inflate (zlib.error), its
+        # numpy header (ValueError) or its JSON (ValueError); none of them may get past this line
+        except Exception as e:  # noqa: BLE001 - a damaged file may raise anything its readers raise
+            raise CheckpointDamaged(self.path, f"not a readable beachsim checkpoint ({type(e).__name__}: "
+                                               f"{' '.join(str(e).split())[:120]})") from None
+        if not isinstance(self.meta, dict):
+            raise CheckpointDamaged(self.path, "its metadata is not a table")
         if self.meta.get("format") != FORMAT:
             raise ResumeError(f"{self.path}: checkpoint format {self.meta.get('format')!r}; this beachsim reads "
-                             f"format {FORMAT}")
+                              f"format {FORMAT}")
+        for k, kind in (("config_json", str), ("attrs", dict), ("step", int), ("n_steps", int),
+                        ("next_snap", int), ("writer", dict), ("state_numbers", dict), ("state_tables", dict),
+                        ("processes", dict), ("rngs", dict), ("user_rngs", dict)):
+            v = self.meta.get(k)
+            if not isinstance(v, kind) or isinstance(v, bool):
+                raise CheckpointDamaged(self.path, f"its {k!r} is {v!r:.60}, not a {kind.__name__}")
+        try:
+            cfg = json.loads(self.meta["config_json"])
+        except ValueError:
+            cfg = None
+        if not isinstance(cfg, dict):
+            raise CheckpointDamaged(self.path, "its scene (config_json) is not a JSON table")
+
+    def check(self, n_steps: int, every: int, n_snap_times: int, records_through) -> None:
+        """Raise :class:`CheckpointDamaged` unless the step and record counts hang together.
+
+        ``n_steps``, ``every`` and ``n_snap_times`` are those of the checkpoint's
+        own scene; ``records_through(step, every, n_steps)`` is the driver's
+        rule for the output records written after a step.
+        """
+        m, w = self.meta, self.meta["writer"]
+        if m["n_steps"] != n_steps or not 0 <= m["step"] <= n_steps:
+            raise CheckpointDamaged(self.path, f"step {m['step']} of {m['n_steps']}; its scene has {n_steps} steps")
+        if not 0 <= m["next_snap"] <= n_snap_times:
+            raise CheckpointDamaged(self.path, f"{m['next_snap']} snapshot times done of {n_snap_times}")
+        counts = {k: w.get(k) for k in ("n_time", "n_snap", "n_obs")}
+        if any(isinstance(v, bool) or not isinstance(v, int) or v < 0 for v in counts.values()) or \
+                counts["n_time"] != records_through(m["step"], every, n_steps) or counts["n_snap"] > m["next_snap"]:
+            raise CheckpointDamaged(self.path, f"its output counts {counts} do not fit step {m['step']}")
+        jb = w.get("journal_bytes")
+        if jb is not None and (isinstance(jb, bool) or not isinstance(jb, int) or jb < 0):
+            raise CheckpointDamaged(self.path, f"journal length {jb!r}")
+        dg = w.get("digests")
+        if dg is not None and not (isinstance(dg, dict) and all(isinstance(v, str) for v in dg.values())):
+            raise CheckpointDamaged(self.path, "its record digests are not a table of strings")
 
     @property
     def config(self) -> dict:
         return json.loads(self.meta["config_json"])
 
     def restore(self, state, ctx, processes: dict) -> None:
-        """Put the saved pebble state, generator states and process state into freshly built objects."""
+        """Put the saved pebble state, generator states and process state into freshly built objects.
+
+        Everything is checked against what was built for this scene first
+        (array names, types and shapes, counts and ranges, generator roles);
+        a mismatch raises :class:`CheckpointDamaged` before any kernel sees it.
+        """
+        try:
+            self._restore(state, ctx, processes)
+        except CheckpointDamaged:
+            raise
+        except (ValueError, TypeError, KeyError, AttributeError, OverflowError) as e:
+            raise CheckpointDamaged(self.path, ' '.join(str(e).split())[:200]) from None
+
+    def _restore(self, state, ctx, processes: dict) -> None:
         m = self.meta
-        for k, v in self.arrays.items():
-            if k.startswith(_STATE):
-                attr, _, name = k[len(_STATE):].partition("/")
-                if name:  # a declared column or cell variable
-                    getattr(state, attr)[name] = np.ascontiguousarray(v)
-                else:
-                    setattr(state, attr, np.ascontiguousarray(v))
-        for k, v in m["state_numbers"].items():
+        fresh, fresh_numbers, fresh_tables = split_attrs(state, what="PebbleState")
+        saved = {k[len(_STATE):]: v for k, v in self.arrays.items() if k.startswith(_STATE)}
+        if set(saved) != set(fresh):
+            raise ValueError(f"state arrays {sorted(saved)}; this scene has {sorted(fresh)}")
+        numbers = dict(m["state_numbers"])
+        if set(numbers) != set(fresh_numbers):
+            raise ValueError(f"state numbers {sorted(numbers)}; this scene has {sorted(fresh_numbers)}")
+        if set(m["state_tables"]) != set(fresh_tables):
+            raise ValueError(f"state tables {sorted(m['state_tables'])}; this scene has {sorted(fresh_tables)}")
+        for k, v in saved.items():
+            attr, _, name = k.partition("/")
+            if name:  # a declared column or cell variable
+                getattr(state, attr)[name] = np.ascontiguousarray(v)
+            else:
+                setattr(state, attr, np.ascontiguousarray(v))
+        for k, v in numbers.items():
             setattr(state, k, v)
         for k, v in m["state_tables"].items():
             setattr(state, k, dict(v))
+        state.check(ctx.n_cells)
+        if set(m["rngs"]) != set(ctx.rngs):
+            raise ValueError(f"random streams {sorted(m['rngs'])}; this scene has {sorted(ctx.rngs)}")
         for role, st in m["rngs"].items():
             g = ctx.rngs[role]
             if isinstance(g, tuple):
+                if not isinstance(st, list) or len(st) != len(g):
+                    raise ValueError(f"random stream {role!r} has {len(st) if isinstance(st, list) else 1} parts; "
+                                     f"this scene has {len(g)}")
                 for x, s in zip(g, st, strict=True):
                     x.bit_generator.state = s
             else:
                 g.bit_generator.state = st
         for role, st in m["user_rngs"].items():
             ctx.rng(role).bit_generator.state = st
+        if set(m["processes"]) != set(processes):
+            raise ValueError(f"processes {sorted(m['processes'])}; this scene runs {sorted(processes)}")
         for name, d in m["processes"].items():
             pre = f"{_PROC}{name}."
             arrays = {k[len(pre):]: v for k, v in self.arrays.items() if k.startswith(pre)}
-            processes[name].restore_state({"arrays": arrays, "numbers": d["numbers"], **d.get("other", {})})
+            built = processes[name].checkpoint_state()
+            want = built.get("arrays", {})
+            if set(arrays) != set(want):
+                raise ValueError(f"process {name}: arrays {sorted(arrays)}; this scene's has {sorted(want)}")
+            for k, a in arrays.items():
+                if a.dtype != want[k].dtype or a.shape != want[k].shape:
+                    raise ValueError(f"process {name}: array {k} is {a.dtype}{list(a.shape)}; expected "
+                                     f"{want[k].dtype}{list(want[k].shape)}")
+            nums = d.get("numbers") if isinstance(d, dict) else None
+            if not isinstance(nums, dict) or not set(nums) <= set(built.get("numbers", {})) or \
+                    any(isinstance(v, bool) != isinstance(built["numbers"][k], bool) or
+                        not isinstance(v, (int, float)) for k, v in nums.items()):
+                raise ValueError(f"process {name}: numbers {nums!r:.80} are not those it saves")
+            processes[name].restore_state({"arrays": arrays, "numbers": nums, **d.get("other", {})})
 
 
 class Checkpointer:

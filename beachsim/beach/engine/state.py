@@ -218,6 +218,53 @@ class PebbleState:
         self.n_slots += k
         self.next_pid += k
 
+    def check(self, n_cells: int) -> None:
+        """Raise ``ValueError`` unless the arrays and counts are those of a state of ``n_cells`` cells.
+
+        What a checkpoint put back is checked with this before any kernel reads
+        it: the kernels do not check bounds, so a count larger than its
+        arrays, a short array or a cell index out of range would read or write
+        outside them.
+        """
+        hot, cold = self.F.shape[-1], self.pid.shape[-1]
+        want = {"F": (np.float64, (len(HOT_ROWS), hot)), "slot": (np.int32, (hot,)),
+                "status": (np.int8, (hot,)), "cell": (np.int32, (hot,)),
+                "C": (np.float64, (len(COLD_ROWS), cold)), "pid": (np.int64, (cold,))}
+        want.update({f"columns/{k}": (v.dtype, (cold,)) for k, v in self._declared.columns.items()})
+        want.update({f"cells/{k}": (v.dtype, (n_cells,)) for k, v in self._declared.cells.items()})
+        have = {k: getattr(self, k) for k in ("F", "slot", "status", "cell", "C", "pid")}
+        have.update({f"columns/{k}": v for k, v in self.columns.items()})
+        have.update({f"cells/{k}": v for k, v in self.cells.items()})
+        if set(have) != set(want):
+            raise ValueError(f"the state's variables are {sorted(have)}; this scene's are {sorted(want)}")
+        for k, (dtype, shape) in want.items():
+            a = have[k]
+            if not isinstance(a, np.ndarray) or a.dtype != np.dtype(dtype) or a.shape != shape:
+                got = f"{a.dtype}{list(a.shape)}" if isinstance(a, np.ndarray) else type(a).__name__
+                raise ValueError(f"state array {k} is {got}; expected {np.dtype(dtype)}{list(shape)}")
+        for k, hi in (("n", hot), ("n_slots", cold), ("next_pid", None)):
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0 or (hi is not None and v > hi):
+                raise ValueError(f"state count {k} = {v!r}; allowed: an integer in [0, {hi if hi is not None else 'inf'}]")
+        n = self.n
+        checks = (("slot", self.slot[:n], 0, self.n_slots - 1), ("cell", self.cell[:n], 0, n_cells - 1),
+                  ("status", self.status[:n], 0, max(STATUS_NAMES)),
+                  ("pid", self.pid[:self.n_slots], 0, self.next_pid - 1))
+        for k, a, lo, hi in checks:
+            if a.size and (a.min() < lo or a.max() > hi):
+                raise ValueError(f"state array {k} holds {a.min()}..{a.max()}; allowed: {lo}..{hi}")
+        f = self.F[:, :n]
+        if not np.isfinite(f).all() or not np.isfinite(self.C[:, :self.n_slots]).all():
+            raise ValueError("the pebble state holds a value that is not finite")
+        act = self.status[:n] == ACTIVE
+        u1, u2, u3 = f[U1, act], f[U2, act], f[U3, act]
+        if u1.size and not ((u1 > 0).all() and (u1 <= u2).all() and (u2 <= u3).all()):
+            raise ValueError("an active pebble's half-axes are not 0 < u1 <= u2 <= u3")
+        bad = [k for k, v in self.totals.items()
+               if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)]
+        if set(self.totals) != {v.name for v in ENGINE_TOTALS} | set(self._declared.totals) or bad:
+            raise ValueError(f"the state's totals {sorted(self.totals)} are not this scene's or not finite")
+
     def active(self) -> dict:
         """Copies of the per-pebble variables of the active pebbles, by name."""
         ok = self.status[:self.n] == ACTIVE

@@ -28,6 +28,7 @@ import xarray as xr
 
 from beachsim.beach.engine.cf import label_file_coord, time_file_attrs, time_file_values
 from beachsim.beach.engine.diagnostics import Grid
+from beachsim.beach.engine.output_files import JOURNAL_MAGIC
 
 #: attributes of the CF ragged-array count of the snapshots
 SNAPSHOT_COUNT_ATTRS = {"long_name": "pebbles in the snapshot", "sample_dimension": "obs", "units": "1"}
@@ -62,7 +63,9 @@ def read_journal(path: str | os.PathLike, length: int) -> dict:
         data = f.read(length)
     if len(data) < length:
         raise RecordsDamaged(f"{path}: {len(data)} bytes; the checkpoint needs {length}")
-    pos = 0
+    if not data.startswith(JOURNAL_MAGIC):
+        raise RecordsDamaged(f"{path}: does not start as a beachsim journal")
+    pos = len(JOURNAL_MAGIC)
     while pos < length:
         nk, nb = struct.unpack_from("<HQ", data, pos)
         pos += 10
@@ -226,6 +229,8 @@ class NetCDFWriter:
     def open_journal(self, path: str | os.PathLike) -> None:
         """Also append every value written, as raw bytes, to ``path`` (see :meth:`sync_journal`)."""
         self._journal = open(path, "wb")
+        self._journal.write(JOURNAL_MAGIC)
+        self._journal.flush()  # on disk at once: a file of this name without it is not beachsim's
         self.journal_path = os.fspath(path)
 
     def sync_journal(self) -> int:
