@@ -15,7 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from beachsim.beach.engine.cf import encode_dataset
-from beachsim.beach.engine.output_files import replace_target
+from beachsim.beach.engine.output_files import lock_target, replace_target
 
 EXIT_OK, EXIT_ERROR, EXIT_INVALID = 0, 1, 2
 #: ``beachsim ensemble`` exits with EXIT_MEMBERS_FAILED + n when n members failed (n capped at 155)
@@ -37,10 +37,11 @@ def write_dataset(ds, paths) -> None:
     complete file; no links, no devices), for the datasets the command line
     writes in one go (experiment scenes, ``beachsim pde``).
     """
-    paths.target.parent.mkdir(parents=True, exist_ok=True)
-    encode_dataset(ds).to_netcdf(paths.partial)
-    if not int(ds.attrs.get("interrupted", 0)):
-        replace_target(paths)
+    with lock_target(paths):  # one writer per target, as for a beach run
+        paths.target.parent.mkdir(parents=True, exist_ok=True)
+        encode_dataset(ds).to_netcdf(paths.partial)
+        if not int(ds.attrs.get("interrupted", 0)):
+            replace_target(paths)
 
 
 def open_checked(path: str) -> Path:
