@@ -25,6 +25,10 @@ ZINGG_CLASSES = ("disc", "equant", "blade", "rod")
 EARTH_RADIUS = 6371008.8  # m, IUGG mean radius (spherical Earth for the transect geolocation)
 
 
+class NonFiniteOutput(FloatingPointError):
+    """An output record holds NaN or infinity where its variable may not: the run stops before writing it."""
+
+
 def _o(name, dims, dtype, long_name, units, diagnostic=None, nan=False):
     return Output(name, dims, dtype, {"long_name": long_name, "units": units}, can_be_nan=nan, diagnostic=diagnostic)
 
@@ -266,8 +270,14 @@ class Diagnostics:
         self.ln_lmin = math.log(g.length_edges[0])
         self.inv_dln = (len(g.length_edges) - 1) / math.log(g.length_edges[-1] / g.length_edges[0])
 
-    def record(self, state: PebbleState) -> dict:
-        """One output record of the current state."""
+    def record(self, state: PebbleState, t: float | None = None) -> dict:
+        """One output record of the current state (at model time ``t``, for the messages).
+
+        Raises
+        ------
+        NonFiniteOutput
+            A value of the record is NaN or infinite where its variable may not be (:meth:`check_finite`).
+        """
         g = self.grid
         nc, nl, ns = g.n_cells, len(g.length_edges) - 1, len(g.shape_edges) - 1
         want_size = "size_distribution" in self.wanted
@@ -318,7 +328,56 @@ class Diagnostics:
         if missing:
             raise KeyError(f"no process recorded the declared output(s) {missing} (owners: "
                            f"{[reg.owners.get(k) for k in missing]})")
-        return {k: rec[k] for k in self.names}
+        rec = {k: rec[k] for k in self.names}
+        self.check_finite(rec, t)
+        return rec
+
+    def check_finite(self, rec: dict, t: float | None = None) -> None:
+        """Refuse a record holding NaN where its output may not (``can_be_nan``), or infinity anywhere.
+
+        The state's own variables (cells and totals) are looked at first, then the statistics derived from
+        them (the balance, the totals), so the message names where the NaN was made. One pass of
+        ``numpy.isfinite`` over each float output: about 1 us per variable at 100 cells, nothing against a
+        record's statistics pass over the pebbles.
+
+        Raises
+        ------
+        NonFiniteOutput
+            Naming the variable, the time, where (cell), and the processes (with their sections' keys)
+            that write it.
+        """
+        reg = self.registry
+        first = [k for k in rec if k in reg.cells or k in reg.totals]
+        for k in first + [k for k in rec if k not in reg.cells and k not in reg.totals]:
+            v = np.asarray(rec[k])
+            if v.dtype.kind != "f":
+                continue
+            bad = np.isinf(v) if self.outputs[k].can_be_nan else ~np.isfinite(v)
+            if not bad.any():
+                continue
+            where = ""
+            if v.ndim:
+                i = np.unravel_index(int(np.argmax(bad)), v.shape)
+                where = f" in cell {i[0]} (x = {float(self.grid.coords['x'][1][i[0]]):g} m)"
+            value = float(v[np.unravel_index(int(np.argmax(bad)), v.shape)]) if v.ndim else float(v)
+            raise NonFiniteOutput(f"the output {k!r} is {value!r}{where} at t = {t!r}; the run is stopped rather "
+                                  f"than writing it. {self._suspects(k)}")
+
+    def _suspects(self, name: str) -> str:
+        """Which processes (and so which keys) made a non-finite ``name``: its writers, or all for the balance."""
+        reg = self.registry
+        source = {v.total[0]: k for k, v in reg.cells.items() if v.total is not None}.get(name, name)
+        if source in reg.cells or source in reg.totals:
+            procs = [p for p in self.processes if source in p.writes]
+        elif name == "volume_balance":
+            terms = {v.name for s in (-1, 1) for v in reg.balance_terms(s)}
+            procs = [p for p in self.processes if terms & set(p.writes) or {"u1", "u2", "u3"} & set(p.writes)]
+        else:  # the pebbles' statistics: what changes the pebbles' size or place
+            procs = [p for p in self.processes if {"x", "u1", "u2", "u3"} & set(p.writes)]
+        keys = [f"[{p.section}]" for p in procs if p.section and p.parameters]
+        names = ", ".join(p.name for p in procs) or "none declared"
+        return (f"It is written by process(es) {names}: check the keys of {', '.join(keys + ['time.dt'])} "
+                f"(values so large that the arithmetic overflows)")
 
     def snapshot(self, state: PebbleState) -> dict:
         """Per-pebble arrays of the active pebbles (snapshot variables)."""

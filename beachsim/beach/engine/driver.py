@@ -16,7 +16,14 @@ first step at or after each requested time.
 The driver checks a stop request between steps (a callable returning True,
 or an object with ``is_set()`` such as ``threading.Event``, or
 :meth:`Driver.request_stop`); the run then ends with ``run_status =
-"interrupted"``, the output holding every completed output time. Physics
+"interrupted"``, the output holding every completed output time. A process
+whose step may run long (abrasion) also asks between its kernel calls
+(``Context.stop_requested``) and abandons the step
+(:class:`beachsim.beach.engine.budget.StepInterrupted`, an abort: no checkpoint
+of the half-done step). An output record holding NaN or infinity where its
+variable may not (``can_be_nan``) ends the run with an error naming the
+variable and the time (:meth:`beachsim.beach.engine.diagnostics.Diagnostics.record`):
+the partial file records ``run_status = "failed: ..."``. Physics
 never writes files: the driver hands plain-array records to a writer.
 
 Hooks
@@ -124,7 +131,7 @@ class Driver:
         t = k * self.dt
         if not self.abrasion_ops:  # no abrasion step drops pebbles that left: compact here
             self.state.n = compact(self.state.F, self.state.slot, self.state.status, self.state.cell, self.state.n)
-        record = self.diagnostics.record(self.state)
+        record = self.diagnostics.record(self.state, t)  # refuses a NaN where the output may hold none
         self.writer.write(t, record)
         for h in self._hooks["at_output"]:
             h(self, k, t, record)
@@ -162,6 +169,10 @@ class Driver:
         numba.set_parallel_chunksize(1)
         status = "interrupted"
         started = datetime.datetime.now(datetime.timezone.utc)
+        # a process whose step may run long asks between its kernel calls (beachsim.beach.engine.budget)
+        contexts = {id(c): c for c in (getattr(p, "ctx", None) for p in self.processes.values()) if c is not None}
+        for c in contexts.values():
+            c.stop_poll = lambda: self._stop_flag or _stop_requested(stop)
         self.steps_done = start
         try:
             if start == 0:
@@ -202,6 +213,8 @@ class Driver:
             status = f"failed: {err}"
             raise
         finally:
+            for c in contexts.values():
+                c.stop_poll = None
             numba.set_num_threads(old[0])
             numba.set_parallel_chunksize(old[1])
             elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()

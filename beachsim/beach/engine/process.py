@@ -119,6 +119,9 @@ class Context:
         a process may skip maintaining a variable nobody reads.
     seed : int
         The scene's root seed.
+
+    A process whose step may run long asks :meth:`stop_requested` between
+    kernel calls (:mod:`beachsim.beach.engine.budget`).
     """
 
     length: float
@@ -130,6 +133,12 @@ class Context:
     seed: int = 0
     _user: dict = field(default_factory=dict)
     _packed: dict = field(default_factory=dict, repr=False)
+    #: set by the driver for the life of a run: returns True once a stop is requested
+    stop_poll: object = field(default=None, repr=False)
+
+    def stop_requested(self) -> bool:
+        """True if a stop was requested during the running step (the driver's stop request; False outside a run)."""
+        return self.stop_poll is not None and bool(self.stop_poll())
 
     def streams(self, role: str):
         """``rngs[role]`` (a tuple of generators) packed once for the kernels.

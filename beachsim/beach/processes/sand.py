@@ -45,14 +45,51 @@ import numpy as np
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import PebbleState
 from beachsim.beach.engine.variables import Input, Variable
-from beachsim.config.keys import Key
+from beachsim.beach.engine.budget import STEP_CELL_UPDATES
+from beachsim.config.keys import ConfigError, Key
+
+
+@numba.njit(cache=True)
+def sand_rate(dx, diffusivity, drift_speed):
+    """``w / dx + 2 D / dx^2`` (1 per time unit): a sub-step ``h`` keeps ``h`` times it at most 1."""
+    return drift_speed / dx + 2.0 * diffusivity / (dx * dx)
 
 
 @numba.njit(cache=True)
 def sand_substeps(dt, dx, diffusivity, drift_speed):
-    """Sub-steps of a step ``dt`` keeping ``h (w / dx + 2 D / dx^2) <= 1`` (at least 1)."""
-    rate = drift_speed / dx + 2.0 * diffusivity / (dx * dx)
-    return max(1, int(math.ceil(dt * rate * (1.0 - 1e-12))))
+    """Sub-steps of a step ``dt`` keeping ``h (w / dx + 2 D / dx^2) <= 1`` (at least 1).
+
+    Only for counts :func:`substeps_needed` has checked (a count beyond int64 is not an integer here).
+    """
+    return max(1, int(math.ceil(dt * sand_rate(dx, diffusivity, drift_speed) * (1.0 - 1e-12))))
+
+
+def substeps_needed(dt, dx, diffusivity, drift_speed) -> float:
+    """The sub-steps :func:`sand_substeps` takes for a step ``dt``, as a float (inf when it overflows)."""
+    with np.errstate(over="ignore"):
+        x = float(dt) * float(sand_rate(dx, diffusivity, drift_speed))
+    return max(1.0, math.ceil(x * (1.0 - 1e-12))) if math.isfinite(x) else math.inf
+
+
+def max_substeps_per_step(n_cells: int) -> int:
+    """Most sand sub-steps a step may take in ``n_cells`` cells (the budget ``STEP_CELL_UPDATES``)."""
+    return max(1, STEP_CELL_UPDATES // int(n_cells))
+
+
+def transport_intensity_max(cfg: dict) -> float:
+    """The largest transport intensity of the scene's forcing record (1 without process forcing).
+
+    The sand field follows the transport clock, so a forced step advances it by up to ``dt`` times this.
+    Reads the record as ``Forcing.check_config`` does (which has checked it).
+    """
+    if "forcing" not in cfg["processes"]:
+        return 1.0
+    from beachsim.beach.processes.forcing import Forcing, _parse_origin, read_record
+
+    f = cfg["forcing"]
+    t, v = read_record(f["file"], f["variable"], _parse_origin(f["time_origin"], "<forcing>"))
+    with np.errstate(over="ignore"):
+        return float(max(1.0, Forcing.intensities(f, t, v)[0].v.max())) if v.size else 1.0
 
 
 @numba.njit(cache=True)
@@ -130,11 +167,47 @@ class Sand(Process):
     def outflow(self) -> bool:
         return self.inputs["offshore_boundary"] == "absorbing"
 
+    @classmethod
+    def check_bounds(cls, cfg: dict, source: str) -> None:
+        """Refuse a scene whose sand field needs more than the step budget of sub-steps (module budget).
+
+        The sub-steps of one step are ``ceil(dt I (w / dx + 2 D / dx^2))`` (``I`` the forcing's largest
+        transport intensity, 1 without forcing); each updates every cell, so a step costs sub-steps times
+        ``domain.n_cells`` cell updates, at most :data:`beachsim.beach.engine.budget.STEP_CELL_UPDATES`.
+        """
+        s, d = cfg["sand"], cfg["domain"]
+        D, w, nc = float(s["diffusivity"]), float(s["drift_speed"]), int(d["n_cells"])
+        dx = d["length"] / nc
+        intensity = transport_intensity_max(cfg)
+        dt = cfg["time"]["dt"] * intensity
+        need, most = substeps_needed(dt, dx, D, w), max_substeps_per_step(nc)
+        if need <= most:
+            return
+        # the key that asks most of the rate, and its largest value with the other as given
+        key, value = ("sand.drift_speed", w) if w / dx > 2.0 * D / dx ** 2 else ("sand.diffusivity", D)
+        room = most / dt - (2.0 * D / dx ** 2 if key == "sand.drift_speed" else w / dx)
+        limit = room * dx if key == "sand.drift_speed" else room * dx ** 2 / 2.0
+        forced = f" x the forcing's largest transport intensity {intensity:.4g}" if intensity != 1.0 else ""
+        allowed = (f"{key} <= {limit:.4g}" if limit > 0 else
+                   f"no {key} > 0 with the other sand key as given")
+        raise ConfigError(source, key, f"{value!r} needs {need:.3g} sand sub-steps per step (h (w / dx + 2 D / "
+                          f"dx^2) <= 1 with time.dt = {cfg['time']['dt']!r}{forced} and dx = domain.length / "
+                          f"domain.n_cells = {dx:.4g} m); allowed: at most {most:.4g} sub-steps per step "
+                          f"({STEP_CELL_UPDATES:.0e} cell updates over {nc} cells, the step budget), i.e. "
+                          f"{allowed} for these time.dt and dx (or a shorter time.dt, fewer cells)")
+
     def step(self, state: PebbleState, t: float, dt: float) -> None:
         p = self.params
         if dt == 0.0 or (p["diffusivity"] == 0.0 and p["drift_speed"] == 0.0):
             return
-        out = sand_transport_step(state.cells["sand_volume"], self.ctx.dx, dt, p["diffusivity"], p["drift_speed"],
+        dx = self.ctx.dx
+        if substeps_needed(dt, dx, p["diffusivity"], p["drift_speed"]) > max_substeps_per_step(self.ctx.n_cells):
+            # check_bounds refused the scene's own steps; a clock of a user's process can still ask more
+            raise ValueError(f"sand at t = {t!r}: the (forced) step {dt!r} needs "
+                             f"{substeps_needed(dt, dx, p['diffusivity'], p['drift_speed']):.3g} sub-steps, more "
+                             f"than the step budget allows ({max_substeps_per_step(self.ctx.n_cells)}); "
+                             "reduce time.dt, sand.diffusivity or sand.drift_speed")
+        out = sand_transport_step(state.cells["sand_volume"], dx, dt, p["diffusivity"], p["drift_speed"],
                                   self.outflow, self._flux)
         state.totals["exported_sand_volume"] += out
 
