@@ -236,7 +236,7 @@ def _pure(f, overrides=None, _memo=None):
 
 
 def _time_python(n, friction, steps=2):
-    from beachsim.beach.processes.abrasion import pair_and_abrade, record_buffer, records_by_cell
+    from beachsim.beach.processes.abrasion import pair_and_abrade, record_buffer, records_by_cell, start_cursor
     from beachsim.beach.processes.transport import random_walk_step
 
     ctx, procs, state = _built(_scene(n, friction, n_cells=10))
@@ -252,6 +252,7 @@ def _time_python(n, friction, steps=2):
     law, nu_s, nu_r = A.inputs["friction"]
     reflect = T.reflect_offshore
     no_lith, no_erod = np.zeros(0, dtype=np.int8), np.zeros(0)  # one rock
+    cursor, acc = np.zeros((8, 2), dtype=np.int64), np.zeros(8)
     t_tr = t_ab = 0.0
     for _ in range(steps):
         t0 = time.perf_counter()
@@ -260,10 +261,11 @@ def _time_python(n, friction, steps=2):
         t1 = time.perf_counter()
         state.n = bk(state.F, state.slot, state.status, state.cell, state.n, ctx.n_cells, A.start, counts,
                      records)
+        start_cursor(cursor, ctx.n_cells)
         ak(records, idx, A.start, ctx.n_cells, ctx.rngs["pairing"], state.F, state.slot, state.status,
            state.cell, p["rate"] * dt, nu_s, nu_r, law, A.scheme, p["max_rel_change"],
            p["max_substeps"], A.sand_threshold, False, state.cells["sand_volume"], A.stats, no_lith, no_erod,
-           A.lone)
+           A.lone, cursor, acc, 2 ** 62)  # one call: the whole step
         t2 = time.perf_counter()
         t_tr += t1 - t0
         t_ab += t2 - t1

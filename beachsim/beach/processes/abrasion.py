@@ -42,6 +42,7 @@ from numba import prange
 
 from beachsim.box.integrate import StepTooLargeError
 from beachsim.box.shape_time import shape_time_increment
+from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS, StepInterrupted
 from beachsim.beach.engine.dispatch import stream_tuple
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 from beachsim.beach.engine.process import N_STREAMS, Context, Process
@@ -109,20 +110,25 @@ def column_totals(stats):
 
 
 @numba.njit(cache=True)
-def _abrade_cell(Fd, a, e, slotd, lith, erod, lone, h, nu_s, nu_r, law, scheme, max_rel, max_sub, sand, track_tau,
-                 status, st):
-    """Abrade the neighbour pairs ``(k, k+1)`` of the gathered segment ``a .. e`` of ``Fd`` in place.
+def _abrade_pairs(Fd, k, e, quota, slotd, lith, erod, h, nu_s, nu_r, law, scheme, max_rel, max_sub, sand, track_tau,
+                  status, st, acc):
+    """Abrade the neighbour pairs ``(k, k+1), (k+2, k+3), ...`` of a gathered segment ending at ``e``, in place.
 
     Sequential in memory (the pairs were gathered by :func:`pair_and_abrade`); shape time grows in
     the row ``TAU`` (when ``track_tau``), the statuses go to ``status[k]``, the counts of
-    pebbles ground to sand, failed pairs, sub-steps and pairs to ``st``. With lithologies (``erod``
-    not empty) a pair of different rocks takes the scaled step; with ``lone`` the odd one out (the
-    last of an odd segment) is abraded by a virtual twin. Returns the cell's sand volume, mm^3.
+    pebbles ground to sand, failed pairs, sub-steps and pairs are added to ``st``. With lithologies (``erod``
+    not empty) a pair of different rocks takes the scaled step. Stops after the pair at which the
+    sub-steps taken reach ``quota`` (at least one pair is abraded).
+
+    Returns
+    -------
+    acc, k : float, int
+        The cell's sand volume so far (``acc`` plus what these pairs made, mm^3, summed in pair order) and
+        the first pair not yet abraded (``>= e - 1``: every pair is done).
     """
-    acc = 0.0
-    n_sand = n_fail = n_sub = n_pairs = 0
+    used = 0
     scaled = erod.size > 0
-    for k in range(a, e - 1, 2):
+    while k < e - 1 and used < quota:
         a1, a2, a3 = Fd[U1, k], Fd[U2, k], Fd[U3, k]
         b1, b2, b3 = Fd[U1, k + 1], Fd[U2, k + 1], Fd[U3, k + 1]
         v_before = pebble_volume(a1, a2, a3) + pebble_volume(b1, b2, b3)
@@ -144,35 +150,27 @@ def _abrade_cell(Fd, a, e, slotd, lith, erod, lone, h, nu_s, nu_r, law, scheme, 
         va = pebble_volume(w[0], w[1], w[2])
         vb = pebble_volume(w[3], w[4], w[5])
         acc += v_before - va - vb
-        n_sub += w[6]
-        n_pairs += 1
+        used += w[6]
+        st[ST_SUB] += w[6]
+        st[ST_PAIRS] += 1
         if w[7] == STEP_TOO_LARGE:
-            n_fail += 1
+            st[ST_FAIL] += 1
         elif w[7] == VANISHED:
             if w[0] < sand:
                 status[k] = SAND
                 acc += va
-                n_sand += 1
+                st[ST_SAND] += 1
             if w[3] < sand:
                 status[k + 1] = SAND
                 acc += vb
-                n_sand += 1
-    if lone and (e - a) % 2 == 1:
-        made, sanded, failed = _abrade_lone(Fd, e - 1, status, h, nu_s, nu_r, law, scheme, max_rel, max_sub, sand,
-                                            track_tau)
-        acc += made
-        n_sand += sanded
-        n_fail += failed
-    st[ST_SAND] = n_sand
-    st[ST_FAIL] = n_fail
-    st[ST_SUB] = n_sub
-    st[ST_PAIRS] = n_pairs
-    return acc
+                st[ST_SAND] += 1
+        k += 2
+    return acc, k
 
 
 @numba.njit(parallel=True, cache=True)
 def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s, nu_r, law, scheme, max_rel, max_sub,
-                    sand, track_tau, sand_volume, stats, lith, erod, lone):
+                    sand, track_tau, sand_volume, stats, lith, erod, lone, cursor, acc, quota):
     """Shuffle each cell's pebbles, write neighbour pairs contiguously into the state and abrade them.
 
     Stream ``s`` of ``gens`` serves the ``s``-th block of cells (so the result does not depend on
@@ -186,8 +184,14 @@ def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s
        :data:`PREFETCH_DISTANCE` pebbles ahead, which keeps the gather's cost nearly flat once a
        cell outgrows the caches): pairs ``(k, k+1)`` become neighbours, with an odd count the last
        one is the odd one out and is copied unchanged;
-    3. the pair steps run on the now contiguous segment (:func:`_abrade_cell`), shape time
+    3. the pair steps run on the now contiguous segment (:func:`_abrade_pairs`), shape time
        included (a hot row).
+
+    One call does at most about ``quota`` pair sub-steps per stream (plus one pair's): each stream
+    goes on from its ``cursor`` and leaves it where it stopped, so :meth:`Abrasion.step` calls the
+    kernel until every stream is done, asking for a stop request in between
+    (:mod:`beachsim.beach.engine.budget`). The split changes no number: every stream does the same
+    operations in the same order, a cell's sand summed in ``acc`` across calls.
 
     Parameters
     ----------
@@ -226,6 +230,13 @@ def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s
     lone : bool
         Abrade the unpaired pebble of an odd cell (also a pebble alone in its cell) against a virtual
         twin (the self-dual flow, see :data:`LONE_ABRADERS`); otherwise it is copied unchanged.
+    cursor : (n_streams, 2) int64
+        Per stream, the next cell and its next pair (-1: the cell is not yet shuffled). Start with
+        :func:`start_cursor`; a stream is done when its cell is ``(s + 1) * n_cells // n_streams``.
+    acc : (n_streams,) float64
+        Per stream, the sand made so far in its current cell (mm^3; scratch kept across calls).
+    quota : int
+        Pair sub-steps per stream after which a call returns (>= 1).
     """
     gens = stream_tuple(gens)
     n_streams = len(gens)
@@ -233,27 +244,62 @@ def pair_and_abrade(R, idx, start, n_cells, gens, F, slot, status, cell, h, nu_s
     width = R.shape[1]
     for s in prange(n_streams):
         g = gens[s]
-        for c in range(s * n_cells // n_streams, (s + 1) * n_cells // n_streams):
+        c_end = (s + 1) * n_cells // n_streams
+        used = 0
+        while cursor[s, 0] < c_end and used < quota:
+            c = cursor[s, 0]
             a, e = start[c], start[c + 1]
-            for k in range(a, e):
-                idx[k] = k
-            for k in range(e - 1, a, -1):  # Fisher-Yates: a uniformly random order of the cell
-                j = a + int(g.random() * (k - a + 1))
-                if j > k:
-                    j = k
-                idx[k], idx[j] = idx[j], idx[k]
-            for k in range(a, e):
-                if k + PREFETCH_DISTANCE < e:  # a large cell's records are out of cache: ask ahead
-                    prefetch(R, idx[k + PREFETCH_DISTANCE] * width)
-                j = idx[k]
-                for r in range(nf):
-                    F[r, k] = R[j, r]
-                slot[k] = np.int32(R[j, nf])
-            # filled after the gather: fewer streams written at once in its loop (8 streams cost ~8 ns)
-            cell[a:e] = c
-            status[a:e] = ACTIVE
-            sand_volume[c] += _abrade_cell(F, a, e, slot, lith, erod, lone, h, nu_s, nu_r, law, scheme,
-                                           max_rel, max_sub, sand, track_tau, status, stats[c])
+            k0 = cursor[s, 1]
+            if k0 < 0:  # the cell's first call: shuffle, gather, then its pairs from the first
+                for k in range(a, e):
+                    idx[k] = k
+                for k in range(e - 1, a, -1):  # Fisher-Yates: a uniformly random order of the cell
+                    j = a + int(g.random() * (k - a + 1))
+                    if j > k:
+                        j = k
+                    idx[k], idx[j] = idx[j], idx[k]
+                for k in range(a, e):
+                    if k + PREFETCH_DISTANCE < e:  # a large cell's records are out of cache: ask ahead
+                        prefetch(R, idx[k + PREFETCH_DISTANCE] * width)
+                    j = idx[k]
+                    for r in range(nf):
+                        F[r, k] = R[j, r]
+                    slot[k] = np.int32(R[j, nf])
+                # filled after the gather: fewer streams written at once in its loop (8 streams cost ~8 ns)
+                cell[a:e] = c
+                status[a:e] = ACTIVE
+                stats[c, :] = 0
+                acc[s] = 0.0
+                k0 = a
+            sub0 = stats[c, ST_SUB]
+            acc[s], k0 = _abrade_pairs(F, k0, e, quota - used, slot, lith, erod, h, nu_s, nu_r, law, scheme,
+                                       max_rel, max_sub, sand, track_tau, status, stats[c], acc[s])
+            used += stats[c, ST_SUB] - sub0
+            if k0 < e - 1:  # the quota is spent inside the cell: the next call goes on from pair k0
+                cursor[s, 1] = k0
+                break
+            if lone and (e - a) % 2 == 1:
+                made, sanded, failed = _abrade_lone(F, e - 1, status, h, nu_s, nu_r, law, scheme, max_rel,
+                                                    max_sub, sand, track_tau)
+                acc[s] += made
+                stats[c, ST_SAND] += sanded
+                stats[c, ST_FAIL] += failed
+            sand_volume[c] += acc[s]
+            cursor[s, 0] = c + 1
+            cursor[s, 1] = -1
+
+
+def start_cursor(cursor, n_cells: int) -> None:
+    """Set the ``(n_streams, 2)`` cursor of :func:`pair_and_abrade` to the first cell of each stream."""
+    n_streams = cursor.shape[0]
+    cursor[:, 0] = [s * n_cells // n_streams for s in range(n_streams)]
+    cursor[:, 1] = -1
+
+
+def streams_done(cursor, n_cells: int) -> bool:
+    """True when every stream of the cursor has abraded its last cell."""
+    n_streams = cursor.shape[0]
+    return all(cursor[s, 0] >= (s + 1) * n_cells // n_streams for s in range(n_streams))
 
 
 def record_width(n_hot: int) -> int:
@@ -357,6 +403,8 @@ class Abrasion(Process):
         self._idx = np.zeros(0, dtype=np.int32)
         self._records = None
         self._counts = np.zeros((N_STREAMS, ctx.n_cells), dtype=np.int64)
+        self._cursor = np.zeros((N_STREAMS, 2), dtype=np.int64)  # where each stream is in a step
+        self._acc = np.zeros(N_STREAMS)
         # shape time costs two logs per pebble: accumulate it only when the output reads it (snapshots)
         self.track_tau = "tau" in ctx.output_reads
         self.pairs = 0
@@ -391,10 +439,19 @@ class Abrasion(Process):
         state.n = records_by_cell(state.F, state.slot, state.status, state.cell, state.n, nc, self.start,
                                   self._counts, self._records)
         p = self.params
-        pair_and_abrade(self._records, self._idx, self.start, nc, self.ctx.streams("pairing"), state.F, state.slot,
-                        state.status, state.cell, p["rate"] * dt, nu_s, nu_r, law, self.scheme,
-                        p["max_rel_change"], p["max_substeps"], self.sand_threshold, self.track_tau,
-                        state.cells["sand_volume"], self.stats, lith, erod, self.lone)
+        streams = self.ctx.streams("pairing")
+        start_cursor(self._cursor, nc)
+        while True:  # kernel calls of a bounded number of sub-steps, a stop request looked at in between
+            pair_and_abrade(self._records, self._idx, self.start, nc, streams, state.F, state.slot,
+                            state.status, state.cell, p["rate"] * dt, nu_s, nu_r, law, self.scheme,
+                            p["max_rel_change"], p["max_substeps"], self.sand_threshold, self.track_tau,
+                            state.cells["sand_volume"], self.stats, lith, erod, self.lone, self._cursor, self._acc,
+                            CHUNK_PAIR_SUBSTEPS)
+            if streams_done(self._cursor, nc):
+                break
+            if self.ctx.stop_requested():
+                raise StepInterrupted(f"abrasion at t = {t!r}: a stop was requested inside the step; the step "
+                                      "is abandoned (the output keeps the output times before it)")
         tot = column_totals(self.stats)
         state.totals["sand_count"] += float(tot[ST_SAND])
         self.pairs += tot[ST_PAIRS]
