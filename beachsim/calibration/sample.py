@@ -28,6 +28,25 @@ from beachsim.calibration.parameters import CalibrationError
 from beachsim.observations import PebbleSample
 
 
+#: most pebbles ``beachsim sample`` draws per station. A field campaign measures 10^2-10^3 pebbles per
+#: station; at 10^6 the draw takes about a second and ~100 MB (the five axis columns, the draw's
+#: temporaries) and the CSV about 60 MB per station. Beyond, sample several files or seeds.
+MAX_PER_STATION = 10 ** 6
+
+
+def check_n(n) -> None:
+    """Refuse a ``--n`` (pebbles per station) that is not an integer in ``[1, MAX_PER_STATION]``.
+
+    Raises
+    ------
+    CalibrationError
+        Naming ``--n``, the value and the allowed range.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_PER_STATION:
+        raise CalibrationError(f"--n: {n!r} is not allowed; allowed: an integer in [1, {MAX_PER_STATION}] "
+                               f"(pebbles per station; a field campaign measures 10^2-10^3)")
+
+
 def _times_match(a, t):
     return np.abs(np.asarray(a, dtype=float) - t) <= 1e-9 * max(1.0, abs(t))
 
@@ -71,7 +90,7 @@ def sample_output(ds, at, n: int, seed: int = 0) -> tuple[PebbleSample, list[str
     at : list of (float, float)
         Station position (m) and time (model time) of each station.
     n : int
-        Pebbles per station (>= 1).
+        Pebbles per station, in ``[1, MAX_PER_STATION]``.
     seed : int
         Seed of the draw.
 
@@ -84,10 +103,9 @@ def sample_output(ds, at, n: int, seed: int = 0) -> tuple[PebbleSample, list[str
     ------
     CalibrationError
         A station outside the domain, a time that is neither a snapshot nor
-        an output time, or ``n < 1``.
+        an output time, or ``n`` outside ``[1, MAX_PER_STATION]`` (:func:`check_n`).
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise CalibrationError(f"--n: {n!r} is not allowed; allowed: an integer >= 1")
+    check_n(n)
     rng = np.random.default_rng(seed)
     bounds = ds["x_bounds"].values
     length, n_cells = float(bounds[-1, 1]), bounds.shape[0]

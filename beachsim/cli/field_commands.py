@@ -7,6 +7,7 @@ from pathlib import Path
 
 from beachsim.beach import open_output
 from beachsim.calibration import CalibrationError, calibrate, fit_fixed_point, sample_output, write_results
+from beachsim.calibration.sample import check_n
 from beachsim.cli.commands import EXIT_OK, InvalidInput, _open_checked
 from beachsim.cli.plugins import user_processes
 from beachsim.observations import ObservationError, read_pebbles, read_targets, write_pebbles
@@ -32,6 +33,10 @@ def cmd_sample(args) -> int:
     """The pebble CSV a field campaign would collect from a model output (issue 15)."""
     p = _open_checked(args.file)
     at = [_parse_at(a) for a in args.at]
+    try:
+        check_n(args.n)  # before the file is read
+    except CalibrationError as e:
+        raise InvalidInput(str(e)) from e
     try:
         ds = open_output(p, load=True)  # model time, as the run held it
     except (OSError, ValueError) as e:

@@ -58,13 +58,32 @@ def beach_run_lines(ds) -> list[str]:
             if v in ds and (proc is None or proc in procs)]
     if vols:
         lines.append(f"volume at end (mm3): {', '.join(vols)}")
-    if "volume_balance" in ds and "total_volume" in ds:
-        ref = float(ds.total_volume[0]) + (float(np.abs(ds["supplied_volume"]).max()) if "supplied_volume" in ds
-                                           else 0.0)
-        if ref > 0:
-            lines.append(f"volume balance: max |pebbles + sand + exported - initial - supplied| = "
-                         f"{float(np.abs(ds.volume_balance).max()) / ref:.2g} of initial + supplied")
+    line = balance_line(ds) if "volume_balance" in ds and "total_volume" in ds else None
+    if line:
+        lines.append(line)
     return lines
+
+
+def balance_line(ds) -> str | None:
+    """The record's own ``volume_balance`` (the engine's one formula) relative to the initial + supplied volume.
+
+    numpy reductions, not xarray's (which skip NaN): a NaN or infinite balance, or volume, is reported as
+    such with its first time, never hidden behind the finite records. None when there is no volume to
+    compare with.
+    """
+    terms = {v: np.asarray(ds[v].values, dtype=float) for v in ("volume_balance", "total_volume",
+                                                                 "supplied_volume") if v in ds}
+    for name, v in terms.items():
+        bad = ~np.isfinite(v)
+        if bad.any():
+            i = int(np.argmax(bad))
+            return (f"volume balance: NOT FINITE ({name} = {float(v[i])!r} at t = {float(ds.time.values[i]):g}); "
+                    "the output is not trustworthy")
+    ref = float(terms["total_volume"][0]) + float(np.max(np.abs(terms.get("supplied_volume", 0.0))))
+    if ref <= 0:  # nothing to compare with
+        return None
+    return (f"volume balance: max |pebbles + sand + exported - initial - supplied| = "
+            f"{float(np.max(np.abs(terms['volume_balance']))) / ref:.2g} of initial + supplied")
 
 
 def experiment_run_lines(ds) -> list[str]:

@@ -28,11 +28,21 @@ from beachsim.config.keys import ConfigError, Key, keys_table_markdown, validate
 from beachsim.scenes.files import ScenarioError
 from beachsim.scenes.overrides import parse_override
 
+#: most runs (swept cases x members) of one ensemble. Before its first member runs, an ensemble validates
+#: and loads every case (about 4 ms each, measured) and writes its store's template: per-member status,
+#: message and attribute chunks, a dask task per member and variable (about 10 ms and 60 KB per run,
+#: measured at 2000 members): 10^4 runs cost about two minutes and 0.6 GB up front, 10^6 would cost hours
+#: and tens of GB before anything runs. Larger studies: split the sweep over several ensembles (each its own
+#: store; ``xarray.concat(stores, "case")`` joins them) or the members over several root seeds (``--set
+#: seed=...``: independent member seeds).
+MAX_RUNS = 10 ** 4
+
 #: the ensemble section (section -> key -> Key)
 ENSEMBLE_SCHEMA: dict[str, dict[str, Key]] = {
     "ensemble": {
         "members": Key("int", 1, "1", "members per swept case; member k has seed "
-                       "beachsim.ensemble.member_seeds(seed, members)[k]", lo=1, hi=10**6),
+                       "beachsim.ensemble.member_seeds(seed, members)[k]; cases x members at most MAX_RUNS",
+                       lo=1, hi=MAX_RUNS),
         "sweep": Key("table", {}, "-", "scene key -> list of values; every combination (Cartesian product, "
                      "in the order given) is a case run with the same member seeds"),
     },
@@ -107,6 +117,9 @@ def parse_sweep(expr: str) -> tuple[str, list]:
             continue
         cur += ch
     items.append(cur)
+    if len(items) > MAX_RUNS:  # before parsing each: a sweep of a million values is refused at once
+        raise ScenarioError(f"--sweep {key}=...: {len(items)} values is more than an ensemble runs; allowed: at "
+                            f"most {MAX_RUNS} runs (swept cases x members) per ensemble ({_BEYOND})")
     if any(not s.strip() for s in items):
         raise ScenarioError(f"--sweep {expr!r}: empty value in the list (values are separated by commas)")
     values = []
@@ -150,6 +163,7 @@ def validate_ensemble(section, raw: dict, source: str, validate) -> dict:
     """
     out = validate_sections({"ensemble": {} if section is None else section}, ENSEMBLE_SCHEMA, source)["ensemble"]
     sweep = out["sweep"]
+    check_runs(sweep, out["members"], source)  # before any value is validated or case made
     for key, values in sweep.items():
         where = f"ensemble.sweep.{key}"
         if key in _NOT_SWEPT or key.split(".", 1)[0] == "ensemble":
@@ -163,6 +177,29 @@ def validate_ensemble(section, raw: dict, source: str, validate) -> dict:
         if len({json.dumps(v, sort_keys=True) for v in values}) != len(values):
             raise ConfigError(source, where, f"must not repeat a value; got {values!r}")
     return out
+
+
+_BEYOND = ("split the sweep over several ensembles, or the members over several root seeds with --set seed=...; "
+           "docs/ensembles.md")
+
+
+def check_runs(sweep: dict, members: int, source: str) -> None:
+    """Refuse an ensemble of more than :data:`MAX_RUNS` runs (swept cases x members), naming the sweep's sizes.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``ensemble.sweep`` (or ``ensemble.members`` without a sweep), the counts and the limit.
+    """
+    sizes = [len(v) if isinstance(v, (list, tuple)) else 1 for v in sweep.values()]
+    cases = math.prod(sizes)
+    if cases * members <= MAX_RUNS:
+        return
+    shape = " x ".join(f"{n} ({k})" for k, n in zip(sweep, sizes))
+    key = "ensemble.sweep" if cases > 1 else "ensemble.members"
+    what = f"{shape} = {cases} case(s) x {members} member(s)" if sweep else f"{members} members"
+    raise ConfigError(source, key, f"{what} = {cases * members} runs; allowed: at most {MAX_RUNS} runs per "
+                      f"ensemble ({_BEYOND})")
 
 
 def set_dotted(raw: dict, key: str, value) -> dict:
@@ -200,5 +237,5 @@ def ensemble_schema_markdown(heading_level: int = 3) -> str:
             + keys_table_markdown(ENSEMBLE_SCHEMA["ensemble"].items(), "ensemble.") + "\n")
 
 
-__all__ = ["ENSEMBLE_SCHEMA", "Case", "toml_value", "parse_sweep", "split_ensemble", "validate_ensemble",
+__all__ = ["ENSEMBLE_SCHEMA", "MAX_RUNS", "check_runs", "Case", "toml_value", "parse_sweep", "split_ensemble", "validate_ensemble",
            "set_dotted", "sweep_cases", "ensemble_schema_markdown"]

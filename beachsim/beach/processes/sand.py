@@ -77,10 +77,11 @@ def max_substeps_per_step(n_cells: int) -> int:
 
 
 def transport_intensity_max(cfg: dict) -> float:
-    """The largest transport intensity of the scene's forcing record (1 without process forcing).
+    """The largest transport intensity of the scene's forcing record over the run (1 without process forcing).
 
-    The sand field follows the transport clock, so a forced step advances it by up to ``dt`` times this.
-    Reads the record as ``Forcing.check_config`` does (which has checked it).
+    The sand field follows the transport clock, so a forced step advances it by up to ``dt`` times this
+    (at least 1: the check is for the unforced step too). Only the sea states holding within
+    ``[0, time.t_end]`` count. Reads the record as ``Forcing.check_config`` does (which has checked it).
     """
     if "forcing" not in cfg["processes"]:
         return 1.0
@@ -88,8 +89,13 @@ def transport_intensity_max(cfg: dict) -> float:
 
     f = cfg["forcing"]
     t, v = read_record(f["file"], f["variable"], _parse_origin(f["time_origin"], "<forcing>"))
+    if not v.size:
+        return 1.0
+    ends = np.append(t[1:], np.inf)
+    during = (ends > 0.0) & (t <= cfg["time"]["t_end"])  # row j holds on [t_j, t_j+1)
     with np.errstate(over="ignore"):
-        return float(max(1.0, Forcing.intensities(f, t, v)[0].v.max())) if v.size else 1.0
+        i = Forcing.intensities(f, t[during], v[during])[0].v
+    return float(max(1.0, i.max())) if i.size else 1.0
 
 
 @numba.njit(cache=True)
