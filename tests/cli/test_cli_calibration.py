@@ -206,3 +206,15 @@ def test_calibrate_interrupted_keeps_its_members_and_says_how_to_resume(tmp_path
     out, err = capsys.readouterr()
     assert f"resuming from {kept}: 1 finished member(s) kept" in out and "stopped by the test" in err
     assert calls == [kept, kept]
+
+
+@pytest.mark.parametrize("n", ["10000000000000", "1000001"])
+def test_sample_n_beyond_the_limit_exits_2_before_reading(tmp_path, scene, capsys, n):
+    """Finding 12 of issue 26: --n 10^13 asked for 72.8 TiB (exit 1); now exit 2 naming --n and its range."""
+    out = tmp_path / "face.nc"
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["sample", str(out), "--at", "x=2.5,t=1.0", "--n", n, "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err
+    assert f"--n: {n} is not allowed; allowed: an integer in [1, 1000000]" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "x.csv").exists()

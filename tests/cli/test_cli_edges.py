@@ -86,3 +86,22 @@ def test_unquoted_words_in_an_array_get_the_quoting_hint(cli_run):
     assert code == 2 and """--set 'processes=["transport", "abrasion"]'""" in _error_line(err)
     code, out, _ = cli_run("validate", "combined", "--set", 'processes=["transport", "abrasion"]')
     assert code == 0 and "processes: transport, abrasion" in out
+
+
+def test_run_summary_reports_a_nan_balance_instead_of_hiding_it():
+    """Finding 5 of issue 26: the summary took xarray's NaN-skipping max and printed 9.2e-17 for a NaN
+    balance. It reads the record's own volume_balance with numpy and says NOT FINITE, with the time."""
+    import numpy as np
+    import xarray as xr
+
+    from beachsim.cli.summary import balance_line
+
+    t = np.array([0.0, 0.5, 1.0])
+    ds = xr.Dataset({"volume_balance": ("time", [0.0, 1e-9, np.nan]), "total_volume": ("time", [1e7, 1e7, 1e7])},
+                    coords={"time": t})
+    assert balance_line(ds) == ("volume balance: NOT FINITE (volume_balance = nan at t = 1); the output is not "
+                                "trustworthy")
+    ds["volume_balance"][2] = 2e-9
+    assert balance_line(ds).endswith("= 2e-16 of initial + supplied")
+    ds["supplied_volume"] = ("time", [0.0, np.inf, 1.0])
+    assert "supplied_volume = inf at t = 0.5" in balance_line(ds)

@@ -184,3 +184,40 @@ def test_cli_invalid_input_exits_2_and_writes_nothing(tmp_path, monkeypatch, cap
     err = capsys.readouterr().err
     assert err.startswith("beachsim: invalid input:") and match in err and len(err.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_more_runs_than_the_limit_are_refused_before_any_case_is_made(monkeypatch):
+    """Finding 12 of issue 26: 101 x 100 swept values (10100 cases) are refused at once, naming the sweep's
+    sizes and the limit, before one case is validated or loaded (no case costs anything here)."""
+    from beachsim.scenes import ensemble_schema
+
+    made = []
+    monkeypatch.setattr(ensemble.plan, "sweep_cases", lambda sweep: made.append(sweep) or [])
+    a = ",".join(str(1.0 + i / 1000) for i in range(101))
+    b = ",".join(str(0.1 + i / 1000) for i in range(100))
+    with pytest.raises(ScenarioError) as e:
+        ensemble.plan_ensemble("combined", sweep=[f"abrasion.rate={a}", f"transport.diffusivity={b}"])
+    msg = str(e.value)
+    assert "ensemble.sweep: 101 (abrasion.rate) x 100 (transport.diffusivity) = 10100 case(s)" in msg
+    assert f"at most {ensemble_schema.MAX_RUNS} runs" in msg and "--set seed=" in msg
+    assert made == []
+    with pytest.raises(ScenarioError, match=r"51 \(abrasion.rate\) = 51 case\(s\) x 200 member\(s\) = 10200 runs"):
+        ensemble.plan_ensemble("combined", members=200, sweep=["abrasion.rate=" + ",".join(map(str, range(1, 52)))])
+    with pytest.raises(ScenarioError, match=r"ensemble.members: .*allowed: integer in \[1, 10000\]"):
+        ensemble.plan_ensemble("combined", members=10 ** 6)
+
+
+def test_a_sweep_of_a_million_values_is_refused_before_its_values_are_parsed(monkeypatch):
+    from beachsim.scenes import ensemble_schema
+
+    monkeypatch.setattr(ensemble_schema, "parse_override", lambda s: pytest.fail("parsed a value"))
+    with pytest.raises(ScenarioError, match=r"--sweep abrasion.rate=...: 1000000 values .* at most 10000 runs"):
+        parse_sweep("abrasion.rate=" + ",".join(["1"] * 10 ** 6))
+
+
+def test_the_largest_ensemble_is_accepted():
+    from beachsim.scenes.ensemble_schema import MAX_RUNS, check_runs
+
+    check_runs({"abrasion.rate": [1.0, 2.0]}, MAX_RUNS // 2, "s")
+    with pytest.raises(ValueError, match="ensemble.sweep"):
+        check_runs({"abrasion.rate": [1.0, 2.0]}, MAX_RUNS // 2 + 1, "s")
