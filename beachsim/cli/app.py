@@ -217,8 +217,8 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. head: not an error worth a message
         sys.stdout = open(os.devnull, "w")
         return EXIT_ERROR
-    except KeyboardInterrupt:
-        print("beachsim: aborted", file=sys.stderr)
+    except KeyboardInterrupt as e:  # a stop inside a long step says which (beachsim.beach.engine.budget)
+        print("beachsim: aborted" + (f": {' '.join(str(e).split())}" if str(e) else ""), file=sys.stderr)
         if args.debug:
             traceback.print_exc()
         return EXIT_ERROR

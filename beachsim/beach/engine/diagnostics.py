@@ -337,8 +337,8 @@ class Diagnostics:
 
         The state's own variables (cells and totals) are looked at first, then the statistics derived from
         them (the balance, the totals), so the message names where the NaN was made. One pass of
-        ``numpy.isfinite`` over each float output: about 1 us per variable at 100 cells, nothing against a
-        record's statistics pass over the pebbles.
+        ``numpy.isfinite`` over each float output, once per output record (not per step): 50-70 us per
+        record measured (19 outputs, 30-300 cells), 1.6 % of a record at 10^5 pebbles.
 
         Raises
         ------
