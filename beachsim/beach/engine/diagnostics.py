@@ -377,7 +377,7 @@ class Diagnostics:
         keys = [f"[{p.section}]" for p in procs if p.section and p.parameters]
         names = ", ".join(p.name for p in procs) or "none declared"
         return (f"It is written by process(es) {names}: check the keys of {', '.join(keys + ['time.dt'])} "
-                f"(values so large that the arithmetic overflows)")
+                f"(a value large enough to overflow float64) or the process itself")
 
     def snapshot(self, state: PebbleState) -> dict:
         """Per-pebble arrays of the active pebbles (snapshot variables)."""
