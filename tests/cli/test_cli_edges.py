@@ -105,3 +105,39 @@ def test_run_summary_reports_a_nan_balance_instead_of_hiding_it():
     assert balance_line(ds).endswith("= 2e-16 of initial + supplied")
     ds["supplied_volume"] = ("time", [0.0, np.inf, 1.0])
     assert "supplied_volume = inf at t = 0.5" in balance_line(ds)
+
+
+@pytest.mark.slow  # ~12 s: a child process's start and a 2000-pebble step (the in-process test is fast)
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_inside_a_step_of_millions_of_sub_steps_ends_the_run(tmp_path, tiny_scene, sig):
+    """Finding 4 of issue 26: with abrasion.max_rel_change = 1e-9 and max_substeps = 1e7 one step takes
+    minutes inside the compiled kernel, and SIGINT/SIGTERM were ignored until it ended. The signal now
+    ends the run at the next kernel call: exit 1, one line saying the step was abandoned, the partial file
+    interrupted. subprocess's timeout (60 s) catches a run that ignores the signal."""
+    import subprocess
+    import sys
+    import time
+
+    scene = tiny_scene(initial={"count": 2000}, time={"dt": 0.05, "t_end": 1.0},
+                       abrasion={"max_rel_change": 1e-9, "max_substeps": 10 ** 7}, output={"snapshot_times": []})
+    out = tmp_path / "long.nc"
+    proc = subprocess.Popen([sys.executable, "-m", "beachsim", "run", str(scene), "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        part = tmp_path / "long.partial.nc"
+        deadline = time.monotonic() + 120
+        while not part.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(2.0)  # the t = 0 record is written: well inside the first step (about 100 s long)
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    assert proc.returncode == 1, err
+    lines = [s for s in err.splitlines() if s.strip()]  # the signal's note, then the one error line
+    assert "Traceback" not in err and len(lines) == 2, err
+    assert lines[-1].startswith("beachsim: aborted: abrasion at t = 0.0: a stop was requested inside the step")
+    assert open_output(part).attrs["run_status"] == "interrupted"
