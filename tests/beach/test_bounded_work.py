@@ -152,3 +152,14 @@ def test_outputs_that_may_be_nan_pass():
     cfg = testkit.scene(testkit.TINY_BEACH, initial={"count": 1}, output={"snapshot_times": []})
     ds = Beach(cfg).run()
     assert np.isnan(ds.mean_length.values).any()
+
+
+def test_a_forced_step_beyond_the_budget_is_an_error_not_a_hang(small_beach):
+    """Validation bounds the scene's own steps; a clock a user's process provides could still ask for
+    more: the sand step refuses it at once (before the kernel) rather than running for minutes."""
+    b = Beach(small_beach(processes=["transport", "abrasion", "sand"]))
+    _, procs, state = b._build()
+    before = state.cells["sand_volume"].copy()
+    with pytest.raises(ValueError, match=r"sand at t = 0.0: the \(forced\) step 1000000000000.0 needs 1e\+12 sub-steps, more than"):
+        procs["sand"].step(state, 0.0, 1e12)
+    np.testing.assert_array_equal(state.cells["sand_volume"], before)
