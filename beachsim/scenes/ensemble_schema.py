@@ -237,5 +237,5 @@ def ensemble_schema_markdown(heading_level: int = 3) -> str:
             + keys_table_markdown(ENSEMBLE_SCHEMA["ensemble"].items(), "ensemble.") + "\n")
 
 
-__all__ = ["ENSEMBLE_SCHEMA", "MAX_RUNS", "check_runs", "Case", "toml_value", "parse_sweep", "split_ensemble", "validate_ensemble",
-           "set_dotted", "sweep_cases", "ensemble_schema_markdown"]
+__all__ = ["ENSEMBLE_SCHEMA", "MAX_RUNS", "check_runs", "Case", "toml_value", "parse_sweep", "split_ensemble",
+           "validate_ensemble", "set_dotted", "sweep_cases", "ensemble_schema_markdown"]

@@ -160,6 +160,7 @@ def test_a_forced_step_beyond_the_budget_is_an_error_not_a_hang(small_beach):
     b = Beach(small_beach(processes=["transport", "abrasion", "sand"]))
     _, procs, state = b._build()
     before = state.cells["sand_volume"].copy()
-    with pytest.raises(ValueError, match=r"sand at t = 0.0: the \(forced\) step 1000000000000.0 needs 1e\+12 sub-steps, more than"):
+    with pytest.raises(ValueError, match=r"sand at t = 0.0: the \(forced\) step 1000000000000.0 needs 1e\+12 "
+                                         r"sub-steps, more than"):
         procs["sand"].step(state, 0.0, 1e12)
     np.testing.assert_array_equal(state.cells["sand_volume"], before)
