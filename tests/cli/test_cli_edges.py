@@ -86,3 +86,58 @@ def test_unquoted_words_in_an_array_get_the_quoting_hint(cli_run):
     assert code == 2 and """--set 'processes=["transport", "abrasion"]'""" in _error_line(err)
     code, out, _ = cli_run("validate", "combined", "--set", 'processes=["transport", "abrasion"]')
     assert code == 0 and "processes: transport, abrasion" in out
+
+
+def test_run_summary_reports_a_nan_balance_instead_of_hiding_it():
+    """Finding 5 of issue 26: the summary took xarray's NaN-skipping max and printed 9.2e-17 for a NaN
+    balance. It reads the record's own volume_balance with numpy and says NOT FINITE, with the time."""
+    import numpy as np
+    import xarray as xr
+
+    from beachsim.cli.summary import balance_line
+
+    t = np.array([0.0, 0.5, 1.0])
+    ds = xr.Dataset({"volume_balance": ("time", [0.0, 1e-9, np.nan]), "total_volume": ("time", [1e7, 1e7, 1e7])},
+                    coords={"time": t})
+    assert balance_line(ds) == ("volume balance: NOT FINITE (volume_balance = nan at t = 1); the output is not "
+                                "trustworthy")
+    ds["volume_balance"][2] = 2e-9
+    assert balance_line(ds).endswith("= 2e-16 of initial + supplied")
+    ds["supplied_volume"] = ("time", [0.0, np.inf, 1.0])
+    assert "supplied_volume = inf at t = 0.5" in balance_line(ds)
+
+
+@pytest.mark.slow  # ~12 s: a child process's start and a 2000-pebble step (the in-process test is fast)
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_inside_a_step_of_millions_of_sub_steps_ends_the_run(tmp_path, tiny_scene, sig):
+    """Finding 4 of issue 26: with abrasion.max_rel_change = 1e-9 and max_substeps = 1e7 one step takes
+    minutes inside the compiled kernel, and SIGINT/SIGTERM were ignored until it ended. The signal now
+    ends the run at the next kernel call: exit 1, one line saying the step was abandoned, the partial file
+    interrupted. subprocess's timeout (60 s) catches a run that ignores the signal."""
+    import subprocess
+    import sys
+    import time
+
+    scene = tiny_scene(initial={"count": 2000}, time={"dt": 0.05, "t_end": 1.0},
+                       abrasion={"max_rel_change": 1e-9, "max_substeps": 10 ** 7}, output={"snapshot_times": []})
+    out = tmp_path / "long.nc"
+    proc = subprocess.Popen([sys.executable, "-m", "beachsim", "run", str(scene), "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        part = tmp_path / "long.partial.nc"
+        deadline = time.monotonic() + 120
+        while not part.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(2.0)  # the t = 0 record is written: well inside the first step (about 100 s long)
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    assert proc.returncode == 1, err
+    lines = [s for s in err.splitlines() if s.strip()]  # the signal's note, then the one error line
+    assert "Traceback" not in err and len(lines) == 2, err
+    assert lines[-1].startswith("beachsim: aborted: abrasion at t = 0.0: a stop was requested inside the step")
+    assert open_output(part).attrs["run_status"] == "interrupted"
