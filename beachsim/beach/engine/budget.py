@@ -15,7 +15,9 @@ So no kernel call may run long:
   ``abrasion.max_substeps`` per pair) is done in kernel calls of at most
   :data:`CHUNK_PAIR_SUBSTEPS` sub-steps per random stream; between calls the
   process asks :meth:`beachsim.beach.engine.process.Context.stop_requested`
-  and abandons the step with :class:`StepInterrupted` when asked to stop.
+  and, once the step has run for :data:`LONG_STEP_SECONDS`, abandons it with
+  :class:`StepInterrupted` when asked to stop (a step of normal length
+  finishes, so the driver stops after it and writes a checkpoint there).
 """
 from __future__ import annotations
 
@@ -32,6 +34,13 @@ STEP_CELL_UPDATES = 10 ** 9
 #: seen within a few tens of milliseconds; one pair may exceed it by at most ``abrasion.max_substeps``
 #: <= 1e7 sub-steps, under a second)
 CHUNK_PAIR_SUBSTEPS = 2 ** 18
+
+
+#: wall seconds after which a step that is asked to stop is abandoned rather than finished: a step of the
+#: shipped scenes takes at most about 2 s at 10^7 pebbles on this project's machine (docs/performance.md),
+#: so a stop during a normal step still ends with a checkpoint at the step, and one during a runaway step
+#: (millions of sub-steps per pair) is honoured within this many seconds
+LONG_STEP_SECONDS = 5.0
 
 
 class StepInterrupted(KeyboardInterrupt):

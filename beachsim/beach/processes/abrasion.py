@@ -36,13 +36,15 @@ when the scene asks for snapshots, the only output that holds it.
 """
 from __future__ import annotations
 
+import time
+
 import numba
 import numpy as np
 from numba import prange
 
 from beachsim.box.integrate import StepTooLargeError
 from beachsim.box.shape_time import shape_time_increment
-from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS, StepInterrupted
+from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS, LONG_STEP_SECONDS, StepInterrupted
 from beachsim.beach.engine.dispatch import stream_tuple
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 from beachsim.beach.engine.process import N_STREAMS, Context, Process
@@ -441,6 +443,7 @@ class Abrasion(Process):
         p = self.params
         streams = self.ctx.streams("pairing")
         start_cursor(self._cursor, nc)
+        began = time.monotonic()
         while True:  # kernel calls of a bounded number of sub-steps, a stop request looked at in between
             pair_and_abrade(self._records, self._idx, self.start, nc, streams, state.F, state.slot,
                             state.status, state.cell, p["rate"] * dt, nu_s, nu_r, law, self.scheme,
@@ -449,7 +452,9 @@ class Abrasion(Process):
                             CHUNK_PAIR_SUBSTEPS)
             if streams_done(self._cursor, nc):
                 break
-            if self.ctx.stop_requested():
+            # a step of normal length finishes, so that the driver stops after it with a checkpoint; only one
+            # that has already run for LONG_STEP_SECONDS is abandoned
+            if time.monotonic() - began > LONG_STEP_SECONDS and self.ctx.stop_requested():
                 raise StepInterrupted(f"abrasion at t = {t!r}: a stop was requested inside the step; the step "
                                       "is abandoned (the output keeps the output times before it)")
         tot = column_totals(self.stats)
