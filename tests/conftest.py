@@ -16,8 +16,8 @@ Fixtures (the plain helpers behind them are in :mod:`testkit`):
     ``cli_run(*argv) -> (exit code, stdout, stderr)`` of ``beachsim`` in this process (arguments
     may be paths or numbers).
 ``dask_client``
-    one ``distributed.Client`` on an embedded cluster of 2 worker processes, shared by the whole
-    test run; started the first time a test asks for it, closed at the end of the run.
+    one ``distributed.Client`` on an embedded (TLS) cluster of 2 worker processes, shared by the
+    whole test run; started the first time a test asks for it, closed at the end of the run.
 """
 from __future__ import annotations
 
@@ -66,8 +66,17 @@ def cli_run(capsys):
 
 @pytest.fixture(scope="session")
 def dask_client():
-    """One client on 2 worker processes (one thread each) for the whole run, started lazily."""
-    from beachsim.ensemble import open_client
+    """One client on 2 worker processes (one thread each) for the whole run, started lazily.
 
-    with open_client(workers=2) as c:
+    The cluster speaks TLS with its own certificate; the dask configuration
+    of this process holds the client's credentials while it runs, so that
+    ``--scheduler`` / ``DASK_SCHEDULER_ADDRESS`` of the CLI in this process
+    can reach it (as a user's configuration would reach a remote scheduler).
+    """
+    import dask
+
+    from beachsim.ensemble import open_client
+    from beachsim.ensemble.cluster import client_config
+
+    with open_client(workers=2) as c, dask.config.set(client_config(c.security)):
         yield c

@@ -165,7 +165,8 @@ def _design(d: int, seed: int) -> np.ndarray:
 def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, client=None,
               scheduler: str | None = None, workers: int | None = None, maxfev: int = 60,
               source: str = "<scene>", processes: dict | None = None,
-              resume: str | os.PathLike | None = None) -> CalibrationResult:
+              resume: str | os.PathLike | None = None, dashboard: bool = False,
+              log=None) -> CalibrationResult:
     """Fit scene keys to observations with beach runs on dask (module docstring).
 
     Parameters
@@ -198,6 +199,9 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
         the members not found there: its result is bit for bit the one an
         uninterrupted calibration gives. ``n_runs`` still counts every
         member the calibration used.
+    dashboard, log
+        Start the embedded cluster's dashboard (127.0.0.1) and give its
+        address to ``log(message)`` (:func:`beachsim.ensemble.open_client`).
 
     Returns
     -------
@@ -232,7 +236,7 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
     misfit = Misfit(observed, cfg["domain"]["length"], cfg["domain"]["n_cells"], seed=seed)
     seeds = member_seeds(seed, members)
     d = len(params)
-    with open_client(scheduler, workers, client=client) as c:
+    with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c:
         ev = _Evaluator(c, cfg, params, misfit, seeds, processes, source, resume)
         design = _design(d, seed)
         mem = ev.members(design)

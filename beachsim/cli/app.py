@@ -6,7 +6,7 @@
                        [--checkpoint-every SECONDS] [--checkpoint-outputs N]
     beachsim resume FILE [--scene SCENE] [--set time.t_end=T] [--force]
     beachsim ensemble SCENE [--members N] [--sweep KEY=V1,V2 ...] [--set KEY=VALUE ...] [--workers K]
-                            [--scheduler ADDRESS] [--out X.zarr|X.nc] [--quiet]
+                            [--scheduler ADDRESS] [--dashboard] [--out X.zarr|X.nc] [--overwrite] [--quiet]
     beachsim validate SCENE [--set KEY=VALUE ...]
     beachsim list
     beachsim plot FILE.nc [--out DIR]
@@ -16,6 +16,7 @@
     beachsim schema [--experiment] [--process MODULE:CLASS] [--update-doc docs/scenarios.md]
     beachsim sample FILE.nc --at x=X,t=T [--at ...] [--n N] [--seed S] [--out FILE.csv] [--plot] [--observed CSV]
     beachsim calibrate SCENE --observed OBS --fit KEY=LO:HI [...] [--members M] [--seed S] [--workers W]
+                       [--dashboard]
     beachsim pde --axes A1 A2 A3 (--abrader Z1 Z2 Z3 | --b B --c C) [...]
 
 ``run``, ``validate``, ``ensemble``, ``calibrate`` and ``schema`` take ``--process MODULE:CLASS`` (repeatable):
@@ -65,6 +66,11 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--checkpoint-outputs", type=int, metavar="N",
                         help="also write a checkpoint every N output times")
 
+    def add_dashboard(sp):
+        sp.add_argument("--dashboard", action="store_true",
+                        help="start the embedded dask cluster's dashboard on 127.0.0.1 and print its address "
+                             "(default: none; a --scheduler serves its own)")
+
     def add_process(sp):
         sp.add_argument("--process", action="append", metavar="MODULE:CLASS",
                         help="a user process class (a beachsim.beach.Process subclass) the scene may list, as "
@@ -106,8 +112,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--workers", type=int, help="worker processes of the embedded cluster (default: the cores)")
     e.add_argument("--scheduler", help="address of a running dask scheduler (default: $DASK_SCHEDULER_ADDRESS, "
                                        "else an embedded LocalCluster)")
+    add_dashboard(e)
     e.add_argument("--out", help="X.zarr (store, default outputs/<scene>_ensemble.zarr) or X.nc (converted at "
                                  "the end); an unfinished store of the same ensemble is resumed")
+    e.add_argument("--overwrite", action="store_true",
+                   help="replace an existing X.nc that is not an ensemble output (links and non-files: never)")
     e.add_argument("--quiet", action="store_true", help="no progress bar")
     e.set_defaults(func=ensemble_command.cmd_ensemble)
 
@@ -185,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     ca.add_argument("--maxfev", type=int, default=60, help="most Nelder-Mead evaluations (default 60)")
     ca.add_argument("--workers", type=int, help="workers of the embedded dask cluster (default: the cores)")
     ca.add_argument("--scheduler", help="address of a running dask scheduler (default: embedded cluster)")
+    add_dashboard(ca)
     ca.add_argument("--general", action="store_true",
                     help="use beach runs even when a dominant ratio alone allows the fixed-point fast path")
     ca.add_argument("--out", help="output directory (default outputs/calibrate_<scene>)")

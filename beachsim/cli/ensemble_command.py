@@ -10,6 +10,7 @@ from beachsim import ensemble
 from beachsim.cli.commands import EXIT_ERROR, EXIT_MEMBERS_FAILED, EXIT_OK, InvalidInput
 from beachsim.cli.plugins import user_processes
 from beachsim.cli.progress import Progress
+from beachsim.ensemble.store import check_out
 
 
 def _raise_interrupt(signum, _frame):
@@ -24,8 +25,7 @@ def cmd_ensemble(args) -> int:
     plan = ensemble.plan_ensemble(args.scene, members=args.members, sweep=args.sweep or [],
                                   overrides=args.set or [], processes=procs)  # validates: nothing runs before
     out = Path(args.out) if args.out else Path("outputs") / f"{plan.scene.name}_ensemble.zarr"
-    if out.suffix == ".nc" and out.is_dir():
-        raise InvalidInput(f"--out {str(out)!r} is a directory; give a file name ending in .nc or a .zarr store")
+    check_out(out, overwrite=args.overwrite)  # before anything is printed or started
     total = plan.members * len(plan.cases)
     print(f"ensemble of {plan.scene.name}: {len(plan.cases)} case(s) x {plan.members} member(s) = {total} runs "
           f"-> {out}", flush=True)
@@ -41,6 +41,7 @@ def cmd_ensemble(args) -> int:
     try:
         ds = ensemble.run(plan.scene, members=plan.members, sweep=plan.sweep, out=out,
                           scheduler=args.scheduler, workers=args.workers, processes=procs,
+                          dashboard=args.dashboard, overwrite=args.overwrite,
                           progress=lambda d, n: progress(d, n, force=d == n), log=lambda m: print(m, flush=True))
     except ensemble.StoreMismatch as e:
         raise InvalidInput(str(e)) from e

@@ -92,7 +92,8 @@ def cmd_calibrate(args) -> int:
                 print(f"resuming from {kept}: {found} finished member(s) kept", flush=True)
             r = calibrate(sc.config, obs, fit, members=args.members, seed=args.seed, scheduler=args.scheduler,
                           workers=args.workers, maxfev=args.maxfev, source=str(sc.path or sc.name),
-                          processes=procs, resume=kept)
+                          processes=procs, resume=kept, dashboard=args.dashboard,
+                          log=lambda m: print(m, flush=True))
     except CalibrationError as e:
         raise InvalidInput(str(e)) from e
     except KeyboardInterrupt:

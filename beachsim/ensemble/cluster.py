@@ -1,50 +1,115 @@
-"""Where members run: an embedded ``distributed.LocalCluster`` or an existing scheduler."""
+"""Where members run: an embedded ``distributed.LocalCluster`` or an existing scheduler.
+
+The embedded cluster is private to the process that starts it: scheduler,
+nannies and workers listen on 127.0.0.1 only and speak TLS with a
+self-signed certificate made for this cluster alone
+(``distributed.security.Security.temporary``; kept in memory). Binding to
+the loopback address keeps other machines out; TLS with mutual
+authentication keeps out the other users of this machine, who can reach
+any port on 127.0.0.1: a client without this cluster's certificate is
+refused, so it cannot run code on the workers. The dashboard (plain HTTP,
+read by anyone who can reach its port) is started only when asked for, on
+127.0.0.1. docs/ensembles.md says how to secure a remote scheduler.
+"""
 from __future__ import annotations
 
 import contextlib
 import logging
 import os
+from collections.abc import Callable
+
+#: the only address the embedded cluster listens on
+LOOPBACK = "127.0.0.1"
+
+
+def client_config(security) -> dict:
+    """Dask configuration that lets another ``distributed.Client`` of this process join a TLS cluster.
+
+    Parameters
+    ----------
+    security : distributed.Security
+        The cluster's credentials (``client.security`` of a client of
+        :func:`open_client`'s embedded cluster).
+
+    Returns
+    -------
+    dict
+        ``distributed.comm.tls.*`` keys for ``dask.config.set``: the CA and
+        the client certificate and key, as PEM text (in memory; never
+        written to a file by this function). With them set, ``Client(address)``
+        and ``beachsim ensemble --scheduler ADDRESS`` in this process can
+        connect; nothing outside the process learns them.
+    """
+    return {"distributed.comm.tls.ca-file": security.tls_ca_file,
+            "distributed.comm.tls.client.cert": security.tls_client_cert,
+            "distributed.comm.tls.client.key": security.tls_client_key}
 
 
 @contextlib.contextmanager
-def open_client(scheduler: str | None = None, workers: int | None = None, *, client=None):
+def open_client(scheduler: str | None = None, workers: int | None = None, *, client=None, dashboard: bool = False,
+                log: Callable[[str], None] | None = None):
     """A ``distributed.Client`` for the duration of a ``with`` block.
 
     Parameters
     ----------
     scheduler : str, optional
-        Address of an existing dask scheduler (``tcp://host:8786``). Default:
+        Address of an existing dask scheduler (``tls://host:8786``). Default:
         the ``DASK_SCHEDULER_ADDRESS`` environment variable; when neither is
-        given an embedded ``LocalCluster`` is started and closed again.
+        given an embedded ``LocalCluster`` is started and closed again. The
+        client's TLS credentials for a remote scheduler come from the dask
+        configuration (``distributed.comm.tls.*``, see docs/ensembles.md).
     workers : int, optional
         Worker processes of the embedded cluster (one thread each); default
         the number of cores. Ignored with a scheduler address.
     client : distributed.Client, optional
         An already-open client; it is yielded as is and left open.
+    dashboard : bool
+        Start the embedded cluster's dashboard on 127.0.0.1 (a free port) and
+        report its address through ``log``. Default: no dashboard. A remote
+        scheduler serves its own dashboard, if any; none is started here.
+    log : callable, optional
+        Receives one-line messages (the dashboard's address).
 
     Raises
     ------
     ValueError
         ``workers`` is not a positive integer.
     """
+    say = log or (lambda s: None)
     if client is not None:
         yield client
         return
+    import dask
     from distributed import Client, LocalCluster
+    from distributed.security import Security
 
     address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if address:
         with Client(address) as c:
+            if dashboard:
+                say(f"dask dashboard: none started here; the scheduler at {address} serves its own, if any")
             yield c
         return
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ValueError(f"workers: {workers!r} is not allowed; allowed: an integer >= 1")
     n = workers or os.cpu_count() or 1
+    # a fresh certificate per cluster: only this process holds it, so only its clients get in
+    security = Security.temporary()
+    # the scheduler always serves HTTP (the dashboard's server); on a free port of 127.0.0.1 (several
+    # clusters may run on one machine), and without a dashboard nothing but its health check
+    routes = {} if dashboard else {"distributed.scheduler.http.routes": ["distributed.http.health"]}
     # processes, one thread each: numba kernels hold the GIL-free loop, but the
-    # model's Python glue does not, and a crashed member must not take others down
-    # a free port for the dashboard (several clusters may run on one machine); the cluster's own
-    # log lines (a worker restarted, a slow shutdown) are not the user's concern: member failures are
-    # recorded in the store
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
+    # model's Python glue does not, and a crashed member must not take others down;
+    # the cluster's own log lines (a worker restarted, a slow shutdown) are not the user's concern:
+    # member failures are recorded in the store
+    with contextlib.ExitStack() as stack:
+        with dask.config.set(routes):  # read as the scheduler starts: no other cluster is affected
+            cluster = stack.enter_context(LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK, protocol="tls://",
+                security=security, dashboard_address=f"{LOOPBACK}:0", scheduler_kwargs={"dashboard": dashboard},
+                worker_dashboard_address=None, silence_logs=logging.ERROR))
+        c = stack.enter_context(Client(cluster, security=security))
+        if dashboard:
+            say(f"dask dashboard: {c.dashboard_link} (plain HTTP on 127.0.0.1: other users of this machine "
+                "can read it)")
         yield c

@@ -33,23 +33,11 @@ from beachsim.scenes import Scene, load_scene
 RETRIES = 2
 
 
-def _dashboard(client) -> str | None:
-    try:
-        info = client.scheduler_info()
-    except Exception:  # noqa: BLE001 - a dashboard address is a convenience
-        return None
-    return client.dashboard_link if "dashboard" in info.get("services", {}) else None
-
-
-def _work_store(out: Path) -> Path:
-    """Where the zarr store is written: ``out`` itself, or next to a ``.nc`` output (converted at the end)."""
-    return out.with_name(out.name + ".part.zarr") if out.suffix == ".nc" else out
-
-
 def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[str] = (), client=None,
         out: str | os.PathLike | None = None, scheduler: str | None = None, workers: int | None = None,
         processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
-        log: Callable[[str], None] | None = None, resume: bool = True) -> xr.Dataset:
+        log: Callable[[str], None] | None = None, resume: bool = True, dashboard: bool = False,
+        overwrite: bool = False) -> xr.Dataset:
     """Run an ensemble (members x swept cases) and return the combined dataset.
 
     Parameters
@@ -71,7 +59,9 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         ``X.zarr`` (a directory): the store, kept. ``X.nc``: a store
         ``X.nc.part.zarr`` converted to netCDF at the end and removed.
         None: a temporary store, loaded into memory and removed. The store
-        must be on a file system every worker can write.
+        must be on a file system every worker can write. Links, devices and
+        an existing file that is not an ensemble output are refused
+        (:func:`beachsim.ensemble.store.check_out`).
     processes : dict, optional
         User process classes (name -> class), importable on the workers.
     hooks : sequence
@@ -83,6 +73,12 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
     resume : bool
         An existing store of the same ensemble is resumed: only its pending
         members run (default). False: an existing ``out`` is an error.
+    dashboard : bool
+        Start the embedded cluster's dashboard (on 127.0.0.1) and ``log`` its
+        address; default none (:func:`beachsim.ensemble.open_client`).
+    overwrite : bool
+        Replace an existing ``X.nc`` that is not an ensemble output (when the
+        ensemble completes).
 
     Returns
     -------
@@ -97,17 +93,21 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         Invalid scene, override, sweep or member count (nothing runs).
     beachsim.ensemble.store.StoreMismatch
         ``out`` exists and holds another ensemble (or ``resume`` is False).
+    beachsim.beach.OutputPathError
+        ``out`` (or its work store) is a link or not a regular file
+        (directory), or an existing file that is not an ensemble output.
     """
     plan = plan_ensemble(scene, members=members, sweep=sweep, overrides=overrides, processes=processes)
     say = log or (lambda s: None)
-    tmp = None
+    tmp = paths = None
     if out is None:
         tmp = tempfile.mkdtemp(prefix="beachsim_ensemble_")
         target = None
         path = Path(tmp) / "ensemble.zarr"
     else:
-        target = Path(out).resolve()
-        path = _work_store(target)
+        target = Path(os.path.abspath(out))  # not resolved: a link is refused, not followed
+        paths = st.check_out(target, overwrite=overwrite)
+        path = st.work_store(target)
     if path.exists():
         if not resume:
             raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
@@ -119,10 +119,7 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         st.create(path, plan)
         status = st.status(path)
     try:
-        with open_client(scheduler, workers, client=client) as c:
-            link = _dashboard(c)
-            if link:
-                say(f"dask dashboard: {link}")
+        with open_client(scheduler, workers, client=client, dashboard=dashboard, log=say) as c:
             times = st.output_times(plan.configs[0])
             todo = [(i, k) for i in range(len(plan.cases)) for k in range(plan.members) if status[i, k] == st.PENDING]
             packed = (pack_processes(dict(processes if processes is not None else plan.scene.processes)),
@@ -131,9 +128,9 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
             _submit_and_wait(c, tasks, plan.members * len(plan.cases), plan.members * len(plan.cases) - len(todo),
                              progress, store=str(path), times=times)
         counts = st.finish(path)
-        if target is not None and target.suffix == ".nc":
+        if paths is not None:
             if counts["pending"] == 0:
-                st.to_netcdf(path, target)
+                st.to_netcdf(path, paths)
                 st.remove(path)
                 ds = xr.load_dataset(target)
             else:
@@ -196,7 +193,8 @@ def _lost(task: MemberTask, err: BaseException, store: str | None) -> MemberResu
 def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None, scheduler: str | None = None,
              workers: int | None = None, reduce: Callable | None = None, final_pebbles: bool = False,
              processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
-             name: str | None = None, resume: str | os.PathLike | None = None) -> list[MemberResult]:
+             name: str | None = None, resume: str | os.PathLike | None = None, dashboard: bool = False,
+             log: Callable[[str], None] | None = None) -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -234,6 +232,8 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         again: its stored result is returned (bit for bit the same), and
         ``progress`` starts at the number found. Failed members are run
         again. Only resume a directory you wrote (pickles execute code when loaded).
+    dashboard, log
+        As for :func:`run`.
 
     Returns
     -------
@@ -285,7 +285,7 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
             _write_kept(paths[todo[i]], result)
 
     if todo:
-        with open_client(scheduler, workers, client=client) as c:
+        with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c:
             got = _submit_and_wait(c, [tasks[n] for n in todo], len(tasks), len(tasks) - len(todo), progress,
                                    on_result=keep, reduce=reduce, final_pebbles=final_pebbles)
         for n, r in zip(todo, got):

@@ -21,6 +21,7 @@ import datetime
 import json
 import os
 import shutil
+import stat
 import warnings
 from pathlib import Path
 
@@ -29,6 +30,7 @@ import xarray as xr
 
 from beachsim import __version__
 from beachsim.beach.declarations import scene_classes, scene_diagnostics
+from beachsim.beach.engine.output_files import OutputPathError, OutputPaths, check_target, replace_target
 from beachsim.beach.engine.diagnostics import TIME_ATTRS
 from beachsim.beach.engine.driver import Driver
 
@@ -277,18 +279,85 @@ def finish(path: str | os.PathLike) -> dict:
     return counts
 
 
-def to_netcdf(store: str | os.PathLike, out: str | os.PathLike) -> None:
-    """Convert a finished store into one netCDF4 file (written to ``out.part``, then renamed)."""
+def work_store(out: Path) -> Path:
+    """Where the zarr store is written: ``out`` itself, or next to a ``.nc`` output (converted at the end)."""
+    return out.with_name(out.name + ".part.zarr") if out.suffix == ".nc" else out
+
+
+def is_ensemble_netcdf(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is a netCDF file written by :func:`to_netcdf` (an ensemble, not a single run)."""
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(path) as nc:
+            return {"beachsim_version", "fingerprint"} <= set(nc.ncattrs()) and "member_status" in nc.variables
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
+def _check_store_dir(p: Path, what: str) -> None:
+    try:
+        mode = os.lstat(p).st_mode
+    except FileNotFoundError:
+        return
+    if stat.S_ISLNK(mode):
+        raise OutputPathError(f"{what} {str(p)!r} is a symbolic link (to {os.readlink(p)!r}); beachsim does not "
+                              "write through links: give the real path")
+    if not stat.S_ISDIR(mode):
+        raise OutputPathError(f"{what} {str(p)!r} exists and is not a directory (a zarr store is one); remove it "
+                              "or choose another --out")
+
+
+def check_out(out: str | os.PathLike, *, overwrite: bool = False) -> OutputPaths | None:
+    """Refuse an ensemble target the run must not write; the :class:`OutputPaths` of a ``.nc`` target.
+
+    A ``.nc`` target has the safety of a single run's
+    (:func:`beachsim.beach.engine.output_files.check_target`): no links, no
+    devices, pipes or directories, and an existing file is replaced only if
+    it is an ensemble output (or with ``overwrite``), and only when the
+    ensemble has completed. Its work store and a ``.zarr`` target must not
+    be links or anything but a directory (an existing directory that is no
+    store of this ensemble is refused when it is opened: :func:`check_resumable`).
+
+    Parameters
+    ----------
+    out : path
+        ``X.nc`` or ``X.zarr``; not resolved (a link is refused, not followed).
+    overwrite : bool
+        Allow replacing an existing regular ``X.nc`` that is not an ensemble output.
+
+    Returns
+    -------
+    OutputPaths or None
+        ``X.nc``'s paths (its partial file ``X.partial.nc``); None for a store.
+
+    Raises
+    ------
+    OutputPathError
+    """
     out = Path(out)
-    tmp = out.with_name(out.name + ".part")
+    if out.suffix != ".nc":
+        _check_store_dir(out, "--out")
+        return None
+    paths = check_target(out, overwrite=overwrite, is_output=is_ensemble_netcdf, kind="beachsim ensemble output")
+    _check_store_dir(work_store(out), "the ensemble's work store")
+    return paths
+
+
+def to_netcdf(store: str | os.PathLike, paths: OutputPaths) -> None:
+    """Convert a finished store into one netCDF4 file: ``paths.partial``, renamed over ``paths.target`` when whole."""
     with open_store(store) as ds:
         ds = ds.load()
     for k in list(ds.variables):
         ds[k].encoding = {}
         if ds[k].dtype.kind in ("T", "O"):  # netCDF4 writes variable-length strings from str
             ds[k] = ds[k].astype(object)
-    ds.to_netcdf(tmp)
-    os.replace(tmp, out)
+    try:
+        ds.to_netcdf(paths.partial)
+        replace_target(paths)
+    except BaseException:
+        paths.partial.unlink(missing_ok=True)  # the store is what resumes; a half-written file is of no use
+        raise
 
 
 def remove(path: str | os.PathLike) -> None:

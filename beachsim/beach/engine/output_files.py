@@ -95,7 +95,8 @@ def _check_one(p: Path, what: str) -> None:
                               "beachsim writes only regular files")
 
 
-def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool = False) -> OutputPaths:
+def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool = False,
+                 is_output=None, kind: str = "beachsim output") -> OutputPaths:
     """The :class:`OutputPaths` of ``target`` if a run may write it (module docstring); else raise.
 
     Parameters
@@ -106,6 +107,11 @@ def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool 
         The scene file: refused as a target.
     overwrite : bool
         Allow replacing an existing regular file that is not a beachsim output.
+    is_output : callable, optional
+        ``is_output(path) -> bool``: the existing file is an output of this
+        kind, which the run may replace (default: any beachsim output).
+    kind : str
+        What ``is_output`` accepts, for the error message.
 
     Raises
     ------
@@ -121,8 +127,8 @@ def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool 
         raise OutputPathError(f"--out {str(t)!r} is the scene file itself; give another output file")
     if scene_path is not None and Path(os.path.abspath(t)) == Path(os.path.abspath(scene_path)):
         raise OutputPathError(f"--out {str(t)!r} is the scene file itself; give another output file")
-    if t.exists() and not overwrite and not _is_beachsim_output(t):
-        raise OutputPathError(f"--out {str(t)!r} exists and is not a beachsim output; pass --overwrite to "
+    if t.exists() and not overwrite and not (is_output or _is_beachsim_output)(t):
+        raise OutputPathError(f"--out {str(t)!r} exists and is not a {kind}; pass --overwrite to "
                               "replace it (only when the run completes)")
     if t.parent != Path("") and t.parent.exists() and not t.parent.is_dir():
         raise OutputPathError(f"--out {str(t)!r}: {str(t.parent)!r} is not a directory")
