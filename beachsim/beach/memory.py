@@ -1,19 +1,19 @@
 """What a beach scene will cost before it runs: a memory estimate and the bounds on its work.
 
-:func:`estimate_memory` adds up the arrays a run allocates, from the keys
-that size them:
+:func:`estimate_memory` adds up the resident memory of a run part by part,
+from the keys that size them and the declarations of its processes (the
+rules are in its docstring): the pebbles held (``initial.count`` and what the
+processes add over the run, ``Process.added_pebbles``, e.g. ``supply.rate *
+time.t_end``) with their hot, cold and declared variables and each process's
+scratch (``Process.bytes_per_pebble``), the arrays' growth, the snapshots'
+copies, the checkpoint's write buffer, the output records, the output read
+back at the end, and while the initial pebbles are drawn the sampling
+temporaries. ``benchmarks/bench_memory.py`` (``make bench``) compares it with
+the peak resident memory of runs at 10^5 - 10^7 pebbles.
 
-* per pebble slot (``initial.count``, and the pebbles the processes add over
-  the run, ``Process.added_pebbles``, e.g. ``supply.rate * time.t_end``, with
-  the 1.5x growth of the arrays): the hot and cold arrays with the declared
-  per-pebble columns, each process's scratch (``Process.bytes_per_pebble``:
-  abrasion's records by cell and shuffle positions, transport's remembered
-  logs), and at t = 0 the sampling temporaries of the initial population;
-* per cell (``domain.n_cells``) and bin (``output.length_bins``,
-  ``output.shape_bins``): one output record's accumulators and the record;
-* with snapshots, one snapshot's per-pebble arrays;
-* for a run kept in memory (no output file): every output record and
-  snapshot (``time.t_end / time.dt / time.output_every`` records).
+:func:`check_disk` refuses (:class:`~beachsim.beach.engine.output_files.OutputPathError`)
+a file run whose partial file, journal and checkpoint would not fit in the
+free space of the output's folder.
 
 The interpreter and compiled code are not counted (they are already in use
 when the check runs, so they are not in the available memory either).
@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -41,7 +42,7 @@ from beachsim.beach.engine.state import COLD_ROWS, HOT_ROWS
 from beachsim.beach.population import check_population_volume
 from beachsim.config.keys import ConfigError
 
-#: bytes of one pebble slot: hot rows (f8) + slot (i4) + status (i1) + cell (i4)
+#: bytes of one pebble: hot rows (f8) + slot (i4) + status (i1) + cell (i4)
 HOT_BYTES = 8 * len(HOT_ROWS) + 4 + 1 + 4
 #: cold rows (f8) + pid (i8), before the declared per-pebble columns
 COLD_BYTES = 8 * len(COLD_ROWS) + 8
@@ -49,19 +50,44 @@ COLD_BYTES = 8 * len(COLD_ROWS) + 8
 SAMPLE_BYTES = 8 * 3 + (8 * 3 + 1 + 8) + 8 * 4 + 4
 #: one snapshot pebble (the snapshot variables)
 SNAPSHOT_BYTES = 8 * len(SNAPSHOT_META)
+#: taking a snapshot, per pebble, besides its variables: the active mask (i1), the slots (i4), the cell
+#: (i8), a hot row selected before it is copied (f8), and the writer's two copies of the variable it
+#: writes (its raw bytes and the journal record built from them, 2 x f8)
+SNAPSHOT_WORK = 1 + 4 + 8 + 8 + 2 * 8
+#: numpy writes each array of a checkpoint (``np.savez``) through a buffer of at most 16 MiB
+CHECKPOINT_BUFFER = 16 * 2 ** 20
+#: glibc's largest mmap threshold (``DEFAULT_MMAP_THRESHOLD_MAX`` on 64 bits): a freed block above it
+#: goes back to the system; smaller ones stay with the allocator for later requests of their size
+MMAP_THRESHOLD_MAX = 32 * 2 ** 20
+#: a checkpoint file's header and metadata, and a netCDF file's, at most (bytes)
+FILE_OVERHEAD = 2 ** 20
 #: float64 steps beyond which k dt stops giving distinct times
 MAX_STEPS = 2 ** 53
 
 
 @dataclass
 class MemoryEstimate:
-    """Bytes a scene's run allocates: ``parts`` (what -> (bytes, driving keys)) and their :attr:`total`."""
+    """Bytes a scene's run needs: ``parts`` (what -> (bytes, driving keys)) and their :attr:`total`.
+
+    ``build`` names the parts that exist only while the initial pebbles are
+    drawn: the total is the larger of the build (those parts and the pebble
+    arrays) and the run (every other part). ``disk`` is what the run writes
+    beside its output at most (what -> bytes), for :func:`check_disk`.
+    """
 
     parts: dict = field(default_factory=dict)
+    build: tuple = ()
+    disk: dict = field(default_factory=dict)
 
     @property
     def total(self) -> float:
-        return float(sum(b for b, _ in self.parts.values()))
+        run = sum(b for k, (b, _) in self.parts.items() if k not in self.build)
+        build = sum(b for k, (b, _) in self.parts.items() if k in self.build or k == "pebble arrays")
+        return float(max(run, build))
+
+    @property
+    def disk_total(self) -> float:
+        return float(sum(self.disk.values()))
 
     def driving_keys(self) -> list[str]:
         """Keys of the parts, largest part first."""
@@ -85,10 +111,49 @@ def n_steps(cfg: dict) -> float:
     return max(1.0, math.ceil(steps - 1e-9)) if steps < 1e300 else math.inf
 
 
-def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | None = None) -> MemoryEstimate:
-    """Estimate of the memory a validated beach scene needs (module docstring), in bytes.
+def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | None = None,
+                    load: bool = True) -> MemoryEstimate:
+    """Estimate of the memory a validated beach scene needs above the interpreter (module docstring), in bytes.
 
-    ``processes``: user process classes of the scene (name -> class), as for ``Beach``.
+    Resident memory, part by part, from the declarations:
+
+    * **pebble arrays**: each pebble held (at most ``initial.count`` plus
+      what the processes add, ``Process.added_pebbles``) has its hot and cold
+      variables and each process's scratch (``Process.bytes_per_pebble``)
+      written; the headroom of the arrays (``1.25 count + 16`` slots, grown
+      by 1.5x) is zero-filled memory never touched, so it is not resident,
+      except the declared per-pebble columns, filled with their initial
+      value over every slot;
+    * **array growth** (pebbles added): the arrays before the last 1.5x
+      growth, copied into the new ones;
+    * **snapshot copies**: the arrays of one snapshot and their work
+      (:data:`SNAPSHOT_WORK`); when per-pebble arrays are small enough to stay
+      with the allocator after use (:data:`MMAP_THRESHOLD_MAX`), the memory of
+      the snapshot at t = 0, taken before the processes allocate their
+      scratch, stays too, and a later snapshot needs its own;
+    * **checkpoint buffer** (file runs): :data:`CHECKPOINT_BUFFER`;
+    * **output record** and, for a run kept in memory or a file read back at
+      the end (``load``: what ``Beach.run`` and ``beachsim run`` do), every
+      record and snapshot (``time.t_end / time.dt / time.output_every``
+      records, one snapshot of at most every pebble per snapshot time);
+    * while the initial pebbles are drawn (``build``): the sampling
+      temporaries.
+
+    ``disk`` (file runs): the partial file and the journal (each at most the
+    raw bytes of every record and snapshot), and the checkpoint (every
+    state array over all slots) twice while a new one replaces the old.
+
+    Parameters
+    ----------
+    cfg : dict
+        A validated beach scene.
+    in_memory : bool
+        The run keeps its output in memory (no file).
+    processes : dict, optional
+        User process classes of the scene (name -> class), as for ``Beach``.
+    load : bool
+        A file run reads its output back into memory at the end (default, as
+        ``Beach.run(out)`` does).
     """
     classes = scene_classes(processes)
     scene = [classes[n] for n in cfg["processes"]]
@@ -97,32 +162,84 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
     pebble_keys = ["initial.count"]
     slots = 1.25 * count + 16
     cold = slots
+    held = count
     added = sum(cls.added_pebbles(cfg, tm["t_end"]) for cls in scene)
     if added > 0:
-        slots = max(slots, 1.5 * (count + added))
-        cold = max(cold, 1.5 * 2 * (count + added))  # cold slots are reused only past twice the pebbles held
+        held = count + added
+        slots = max(slots, 1.5 * held)
+        cold = max(cold, 1.5 * 2 * held)  # cold slots are reused only past twice the pebbles held
         more = [k for cls in scene if cls.added_pebbles(cfg, tm["t_end"]) > 0 for k in cls.adds_pebbles_by]
         more += ["time.t_end"]
         pebble_keys = more + pebble_keys if added > count else pebble_keys + more
-    per_slot = HOT_BYTES + sum(cls.bytes_per_pebble(cfg) for cls in scene)
-    per_cold = COLD_BYTES + sum(np.dtype(v.dtype).itemsize for v in scene_registry(cfg, classes).columns.values())
-    est = MemoryEstimate()
-    est.parts["pebble arrays"] = (slots * per_slot + cold * per_cold, pebble_keys)
+    registry = scene_registry(cfg, classes)
+    columns = sum(np.dtype(v.dtype).itemsize for v in registry.columns.values())
+    per_pebble = HOT_BYTES + COLD_BYTES + sum(cls.bytes_per_pebble(cfg) for cls in scene)
+    est = MemoryEstimate(build=("initial sampling",))
+    est.parts["pebble arrays"] = (held * per_pebble + cold * columns, pebble_keys)
+    if added > 0:
+        est.parts["array growth"] = (held / 1.5 * (per_pebble + columns), pebble_keys)
     est.parts["initial sampling"] = (count * SAMPLE_BYTES, ["initial.count"])
     nc, nl, ns = cfg["domain"]["n_cells"], o["length_bins"], o["shape_bins"]
     # accumulators (i8 / f8) and the record built from them, per cell
     per_cell = 8 * (1 + 4 + nl + ns * ns + len(ZINGG_CLASSES))
     cell_keys = ["domain.n_cells", "output.shape_bins", "output.length_bins"]
     est.parts["output record"] = (2.0 * nc * per_cell, cell_keys)
-    if o["snapshot_times"] and not in_memory:  # one snapshot's arrays, handed to the writer
-        est.parts["snapshot buffer"] = (slots * SNAPSHOT_BYTES, pebble_keys + ["output.snapshot_times"])
-    if in_memory:
-        n_out = n_steps(cfg) / tm["output_every"] + 2
-        est.parts["records kept in memory"] = (n_out * nc * per_cell, cell_keys + ["time.t_end", "time.dt",
-                                                                                    "time.output_every"])
-        if o["snapshot_times"]:
-            est.parts["snapshots kept in memory"] = (len(o["snapshot_times"]) * slots * SNAPSHOT_BYTES,
-                                                     pebble_keys + ["output.snapshot_times"])
+    snap_times = [t for t in o["snapshot_times"] if t <= tm["t_end"] * (1 + 1e-12)]
+    snap_keys = pebble_keys + ["output.snapshot_times"]
+    per_snap = SNAPSHOT_BYTES + sum(np.dtype(v.dtype).itemsize for v in registry.snapshots.values())
+    if snap_times:
+        kept = 8 * held <= MMAP_THRESHOLD_MAX and snap_times[0] <= 0.0 and len(snap_times) > 1
+        est.parts["snapshot copies"] = ((2 if kept else 1) * held * (per_snap + SNAPSHOT_WORK), snap_keys)
+    n_out = min(n_steps(cfg), MAX_STEPS) / tm["output_every"] + 2
+    records = n_out * nc * per_cell
+    snapshots = len(snap_times) * held * per_snap
+    if not in_memory:
+        est.parts["checkpoint buffer"] = (min(CHECKPOINT_BUFFER, 8 * len(HOT_ROWS) * slots), ["initial.count"])
+        ckpt = slots * HOT_BYTES + cold * (COLD_BYTES + columns) + FILE_OVERHEAD  # scratch is not saved
+        out_raw = records + snapshots + FILE_OVERHEAD
+        est.disk = {"partial file": out_raw, "journal": out_raw, "checkpoint (old and new)": 2 * ckpt}
+    if in_memory or load:
+        what = "output kept in memory" if in_memory else "output read back"
+        est.parts[what] = (records + snapshots, cell_keys + ["time.t_end", "time.dt", "time.output_every"]
+                           + (snap_keys if snap_times else []))
+    return est
+
+
+def check_disk(cfg: dict, folder, *, processes: dict | None = None, free: int | None = None) -> MemoryEstimate:
+    """Refuse a file run whose partial file, journal and checkpoint would not fit in ``folder``'s free space.
+
+    Parameters
+    ----------
+    cfg : dict
+        Validated beach scene.
+    folder : path
+        Where the output goes (``--out``'s folder).
+    free : int, optional
+        Free bytes (default ``shutil.disk_usage(folder).free``; unknown: not checked).
+
+    Raises
+    ------
+    OutputPathError
+        Naming the folder, the bytes needed and the bytes free.
+    """
+    import shutil
+
+    from beachsim.beach.engine.output_files import OutputPathError
+
+    est = estimate_memory(cfg, processes=processes)
+    if free is None:
+        where = Path(os.path.abspath(folder))
+        while not where.exists() and where != where.parent:  # a folder the run would create
+            where = where.parent
+        try:
+            free = shutil.disk_usage(where).free
+        except OSError:
+            return est
+    if est.disk_total > free:
+        parts = ", ".join(f"{k} {fmt_bytes(b)}" for k, b in est.disk.items())
+        raise OutputPathError(f"--out folder {str(folder)!r}: the run writes up to {fmt_bytes(est.disk_total)} "
+                              f"there ({parts}) but {fmt_bytes(free)} are free; free some space or choose "
+                              "another --out")
     return est
 
 
@@ -167,8 +284,7 @@ def available_memory() -> int | None:
 
 
 def check_resources(cfg: dict, source: str, *, in_memory: bool = False, available: int | None = None,
-                    processes: dict | None = None) -> \
-        MemoryEstimate:
+                    processes: dict | None = None, load: bool = True) -> MemoryEstimate:
     """Refuse a scene that cannot fit in memory or whose work or numbers are unbounded; returns the estimate.
 
     Parameters
@@ -183,6 +299,8 @@ def check_resources(cfg: dict, source: str, *, in_memory: bool = False, availabl
         Bytes available (default :func:`available_memory`; None there: not checked).
     processes : dict, optional
         The scene's user process classes (name -> class), as for ``Beach``.
+    load : bool
+        A file run reads its output back at the end (:func:`estimate_memory`).
 
     Raises
     ------
@@ -198,7 +316,7 @@ def check_resources(cfg: dict, source: str, *, in_memory: bool = False, availabl
     classes = scene_classes(processes)
     for name in cfg["processes"]:  # each process's own bounds (a finite random-walk step, its pebbles' volume)
         classes[name].check_bounds(cfg, source)
-    est = estimate_memory(cfg, in_memory=in_memory, processes=processes)
+    est = estimate_memory(cfg, in_memory=in_memory, processes=processes, load=load)
     avail = available_memory() if available is None else available
     if avail is not None and est.total > avail:
         keys = est.driving_keys()

@@ -20,7 +20,7 @@ from beachsim.beach.engine.checkpoint import Checkpoint, Checkpointer, ResumeErr
     check_same_scene, code_digest, process_numbers, read_attr
 from beachsim.beach.engine.output_files import OutputPaths, check_target, replace_target
 from beachsim.beach.engine.writer import MemoryWriter, NetCDFWriter, RecordsDamaged
-from beachsim.beach.memory import check_resources
+from beachsim.beach.memory import check_disk, check_resources
 from beachsim.beach.population import add_population
 from beachsim.beach.schema import validate_config
 from beachsim.config.keys import ConfigError
@@ -199,12 +199,14 @@ class Beach:
         ------
         beachsim.beach.engine.output_files.OutputPathError
             If ``out`` is a link, not a regular file, or an existing file that
-            is not a beachsim output (without ``overwrite``); nothing is written.
+            is not a beachsim output (without ``overwrite``), or if its folder
+            has not the free space the run writes (partial file, journal,
+            checkpoint: :func:`beachsim.beach.memory.check_disk`); nothing is written.
         beachsim.config.keys.ConfigError
             If the scene needs more memory than is available.
         """
         cfg = self.config
-        check_resources(cfg, self.source, in_memory=out is None, processes=self.classes)
+        check_resources(cfg, self.source, in_memory=out is None, processes=self.classes, load=load)
         if out is None:
             ctx, procs, state = self._build()
             diag = self._diagnostics(procs)
@@ -213,6 +215,7 @@ class Beach:
             self._drive(procs, state, diag, writer, hooks, stop)
             return writer.dataset()
         paths = check_target(out, overwrite=overwrite)
+        check_disk(cfg, paths.target.parent, processes=self.classes)  # partial file, journal, checkpoint
         paths.target.parent.mkdir(parents=True, exist_ok=True)
         paths.checkpoint.unlink(missing_ok=True)  # an earlier run's: this run starts the partial file again
         paths.journal.unlink(missing_ok=True)
