@@ -56,9 +56,9 @@ SNAPSHOT_BYTES = 8 * len(SNAPSHOT_META)
 SNAPSHOT_WORK = 1 + 4 + 8 + 8 + 2 * 8
 #: numpy writes each array of a checkpoint (``np.savez``) through a buffer of at most 16 MiB
 CHECKPOINT_BUFFER = 16 * 2 ** 20
-#: glibc's largest mmap threshold (``DEFAULT_MMAP_THRESHOLD_MAX`` on 64 bits): a freed block above it
-#: goes back to the system; smaller ones stay with the allocator for later requests of their size
-MMAP_THRESHOLD_MAX = 32 * 2 ** 20
+#: the netCDF writer's chunk cache of one snapshot variable: the library's chunk-cache slots
+#: (``netCDF4.get_chunk_cache()``: 1000) times the default chunk of a 1-D unlimited variable (512 values)
+SNAPSHOT_CHUNKS = 1000 * 512
 #: a checkpoint file's header and metadata, and a netCDF file's, at most (bytes)
 FILE_OVERHEAD = 2 ** 20
 #: float64 steps beyond which k dt stops giving distinct times
@@ -71,7 +71,7 @@ class MemoryEstimate:
 
     ``build`` names the parts that exist only while the initial pebbles are
     drawn: the total is the larger of the build (those parts and the pebble
-    arrays) and the run (every other part). ``disk`` is what the run writes
+    variables) and the run (every other part). ``disk`` is what the run writes
     beside its output at most (what -> bytes), for :func:`check_disk`.
     """
 
@@ -82,7 +82,7 @@ class MemoryEstimate:
     @property
     def total(self) -> float:
         run = sum(b for k, (b, _) in self.parts.items() if k not in self.build)
-        build = sum(b for k, (b, _) in self.parts.items() if k in self.build or k == "pebble arrays")
+        build = sum(b for k, (b, _) in self.parts.items() if k in self.build or k == "pebble variables")
         return float(max(run, build))
 
     @property
@@ -117,20 +117,19 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
 
     Resident memory, part by part, from the declarations:
 
-    * **pebble arrays**: each pebble held (at most ``initial.count`` plus
-      what the processes add, ``Process.added_pebbles``) has its hot and cold
-      variables and each process's scratch (``Process.bytes_per_pebble``)
-      written; the headroom of the arrays (``1.25 count + 16`` slots, grown
-      by 1.5x) is zero-filled memory never touched, so it is not resident,
-      except the declared per-pebble columns, filled with their initial
-      value over every slot;
-    * **array growth** (pebbles added): the arrays before the last 1.5x
-      growth, copied into the new ones;
+    * **pebble variables** and **process scratch**: each pebble held (at
+      most ``initial.count`` plus what the processes add,
+      ``Process.added_pebbles``) has its hot and cold variables and each
+      process's scratch (``Process.bytes_per_pebble``) written; the headroom
+      of the arrays (``1.25 count + 16`` slots and 20 steps of additions, as
+      ``Beach`` builds the state, grown by 1.5x) is zero-filled memory never
+      touched, so it is not resident, except the declared per-pebble
+      columns, filled with their initial value over every slot;
+    * **array growth** (more pebbles held than the first capacity): the
+      arrays before the last 1.5x growth, copied into the new ones;
     * **snapshot copies**: the arrays of one snapshot and their work
-      (:data:`SNAPSHOT_WORK`); when per-pebble arrays are small enough to stay
-      with the allocator after use (:data:`MMAP_THRESHOLD_MAX`), the memory of
-      the snapshot at t = 0, taken before the processes allocate their
-      scratch, stays too, and a later snapshot needs its own;
+      (:data:`SNAPSHOT_WORK`), and the writer's chunk cache of each snapshot
+      variable (:data:`SNAPSHOT_CHUNKS`);
     * **checkpoint buffer** (file runs): :data:`CHECKPOINT_BUFFER`;
     * **output record** and, for a run kept in memory or a file read back at
       the end (``load``: what ``Beach.run`` and ``beachsim run`` do), every
@@ -163,6 +162,7 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
     slots = 1.25 * count + 16
     cold = slots
     held = count
+    first = 1.25 * count + sum(cls.added_pebbles(cfg, 20 * tm["dt"]) for cls in scene) + 16  # Beach._build
     added = sum(cls.added_pebbles(cfg, tm["t_end"]) for cls in scene)
     if added > 0:
         held = count + added
@@ -173,11 +173,12 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
         pebble_keys = more + pebble_keys if added > count else pebble_keys + more
     registry = scene_registry(cfg, classes)
     columns = sum(np.dtype(v.dtype).itemsize for v in registry.columns.values())
-    per_pebble = HOT_BYTES + COLD_BYTES + sum(cls.bytes_per_pebble(cfg) for cls in scene)
+    scratch = sum(cls.bytes_per_pebble(cfg) for cls in scene)
     est = MemoryEstimate(build=("initial sampling",))
-    est.parts["pebble arrays"] = (held * per_pebble + cold * columns, pebble_keys)
-    if added > 0:
-        est.parts["array growth"] = (held / 1.5 * (per_pebble + columns), pebble_keys)
+    est.parts["pebble variables"] = (held * (HOT_BYTES + COLD_BYTES) + cold * columns, pebble_keys)
+    est.parts["process scratch"] = (held * scratch, pebble_keys)
+    if held > first:
+        est.parts["array growth"] = (held / 1.5 * (HOT_BYTES + COLD_BYTES + scratch + columns), pebble_keys)
     est.parts["initial sampling"] = (count * SAMPLE_BYTES, ["initial.count"])
     nc, nl, ns = cfg["domain"]["n_cells"], o["length_bins"], o["shape_bins"]
     # accumulators (i8 / f8) and the record built from them, per cell
@@ -188,8 +189,10 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
     snap_keys = pebble_keys + ["output.snapshot_times"]
     per_snap = SNAPSHOT_BYTES + sum(np.dtype(v.dtype).itemsize for v in registry.snapshots.values())
     if snap_times:
-        kept = 8 * held <= MMAP_THRESHOLD_MAX and snap_times[0] <= 0.0 and len(snap_times) > 1
-        est.parts["snapshot copies"] = ((2 if kept else 1) * held * (per_snap + SNAPSHOT_WORK), snap_keys)
+        est.parts["snapshot copies"] = (held * (per_snap + SNAPSHOT_WORK), snap_keys)
+        if not in_memory:
+            est.parts["writer's chunk cache"] = (min(SNAPSHOT_CHUNKS, held * len(snap_times)) * per_snap,
+                                                 ["output.snapshot_times"])
     n_out = min(n_steps(cfg), MAX_STEPS) / tm["output_every"] + 2
     records = n_out * nc * per_cell
     snapshots = len(snap_times) * held * per_snap

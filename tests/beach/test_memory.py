@@ -27,15 +27,52 @@ def _pebble_bytes(beach) -> int:
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
-def test_estimate_bounds_the_pebble_arrays_a_run_allocates(seed):
+def test_estimate_of_the_pebble_arrays_lies_between_what_is_written_and_what_is_allocated(seed):
     cfg = _cfg(seed=seed)
     b = Beach(cfg)
     b.run()
-    got = _pebble_bytes(b)
-    est = estimate_memory(cfg).parts["pebble arrays"][0]
-    # the estimate allows for the growth of the arrays (x1.5) and the cold slots' reuse (x2): an upper
-    # bound within the factor 1.5 * 2 = 3 of what one growth step needs
-    assert got <= est <= 4 * got
+    allocated = _pebble_bytes(b)
+    parts = estimate_memory(cfg).parts
+    est = parts["pebble variables"][0] + parts["process scratch"][0]
+    # resident: the pebbles held (not the arrays' headroom: 1.25 x, grown by 1.5 x, and twice the cold slots)
+    assert allocated / 4 <= est <= allocated
+
+
+def test_estimate_is_within_20_percent_of_the_measured_peak():
+    """A child process runs `combined` at 1.5e5 pebbles as `beachsim run` does (10 steps, 2 snapshots, a
+    checkpoint per output, the file read back); its peak resident memory above the interpreter is within
+    20 % of the estimate, and the files beside the output within the disk estimate (`make bench` has the
+    table at 10^5 - 10^7 pebbles)."""
+    from benchmarks.bench_memory import SHORT, measure
+
+    m = measure("combined", 150_000, SHORT + ["output.snapshot_times=[0.0, 0.05]"])
+    assert 0.8 <= m["estimate"] / m["peak"] <= 1.2, m
+    assert m["disk"] <= m["disk_estimate"] <= 3 * m["disk"], m
+
+
+def test_a_run_refused_for_disk_space_names_the_folder_need_and_free_space(tmp_path):
+    from beachsim.beach import OutputPathError
+    from beachsim.beach.memory import check_disk
+
+    cfg = _cfg()
+    need = estimate_memory(cfg).disk_total
+    with pytest.raises(OutputPathError, match=rf"--out folder '{tmp_path}': the run writes up to .*partial file.*"
+                                              r"journal.*checkpoint.* but 1 KiB are free"):
+        check_disk(cfg, tmp_path, free=1024)
+    assert check_disk(cfg, tmp_path, free=int(2 * need)).disk_total == need
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_beach_run_checks_the_free_space_before_writing(tmp_path, monkeypatch):
+    import shutil
+
+    from beachsim.beach import OutputPathError
+
+    usage = shutil.disk_usage(tmp_path)
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: usage._replace(free=1000))
+    with pytest.raises(OutputPathError, match="but 1000 B are free"):
+        Beach(_cfg()).run(tmp_path / "sub" / "a.nc")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_per_cell_part_scales_with_cells_and_bins():
