@@ -159,15 +159,15 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
     ini, tm, o = cfg["initial"], cfg["time"], cfg["output"]
     count = float(ini["count"])
     pebble_keys = ["initial.count"]
-    slots = 1.25 * count + 16
-    cold = slots
-    held = count
     first = 1.25 * count + sum(cls.added_pebbles(cfg, 20 * tm["dt"]) for cls in scene) + 16  # Beach._build
+    slots = cold = first
+    held = count
     added = sum(cls.added_pebbles(cfg, tm["t_end"]) for cls in scene)
     if added > 0:
         held = count + added
-        slots = max(slots, 1.5 * held)
-        cold = max(cold, 1.5 * 2 * held)  # cold slots are reused only past twice the pebbles held
+        if held > first:  # grown by 1.5x at least (PebbleState.reserve)
+            slots = max(slots, 1.5 * held)
+            cold = max(cold, 1.5 * 2 * held)  # cold slots are reused only past twice the pebbles held
         more = [k for cls in scene if cls.added_pebbles(cfg, tm["t_end"]) > 0 for k in cls.adds_pebbles_by]
         more += ["time.t_end"]
         pebble_keys = more + pebble_keys if added > count else pebble_keys + more
