@@ -151,7 +151,7 @@ def _check_one(p: Path, what: str) -> None:
 
 
 def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool = False,
-                 inputs=()) -> OutputPaths:
+                 inputs=(), is_output=None, kind: str = "beachsim output") -> OutputPaths:
     """The :class:`OutputPaths` of ``target`` if a run may write it (module docstring); else raise.
 
     Parameters
@@ -166,6 +166,11 @@ def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool 
     inputs : iterable of paths
         Files the scene reads (a forcing record, an initial population): refused
         as the target or any of its files, ``overwrite`` or not.
+    is_output : callable, optional
+        ``is_output(path) -> bool``: the existing file is an output of this
+        kind, which the run may replace (default: any beachsim output).
+    kind : str
+        What ``is_output`` accepts, for the error message.
 
     Raises
     ------
@@ -188,8 +193,8 @@ def check_target(target: str | os.PathLike, *, scene_path=None, overwrite: bool 
                 which = f"--out {str(t)!r}" if p == t else f"--out {str(t)!r}: its file {str(p)!r}"
                 raise OutputPathError(f"{which} is {what} ({str(q)!r}); beachsim never writes over what a run "
                                       "reads: give another output file")
-    if t.exists() and not overwrite and not _is_beachsim_output(t):
-        raise OutputPathError(f"--out {str(t)!r} exists and is not a beachsim output; pass --overwrite to "
+    if t.exists() and not overwrite and not (is_output or _is_beachsim_output)(t):
+        raise OutputPathError(f"--out {str(t)!r} exists and is not a {kind}; pass --overwrite to "
                               "replace it (only when the run completes)")
     for p, what, ours in paths.companions():
         if p.exists() and not overwrite and not ours(p):
