@@ -10,6 +10,7 @@ finished members (``resume=``).
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import xarray as xr
 
+from beachsim.beach.engine.output_files import OutputPaths, lock_target
 from beachsim.ensemble import store as st
 from beachsim.ensemble.cluster import open_client
 from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member
@@ -108,40 +110,43 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         target = Path(os.path.abspath(out))  # not resolved: a link is refused, not followed
         paths = st.check_out(target, overwrite=overwrite)
         path = st.work_store(target)
-    if path.exists():
-        if not resume:
-            raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
-        status = st.check_resumable(path, plan)
-        done = int((status != st.PENDING).sum())
-        say(f"resuming {path}: {done} of {status.size} members already finished, running {status.size - done}")
-    else:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        st.create(path, plan)
-        status = st.status(path)
-    try:
-        with open_client(scheduler, workers, client=client, dashboard=dashboard, log=say) as c:
-            times = st.output_times(plan.configs[0])
-            todo = [(i, k) for i in range(len(plan.cases)) for k in range(plan.members) if status[i, k] == st.PENDING]
-            packed = (pack_processes(dict(processes if processes is not None else plan.scene.processes)),
-                      pack_processes(tuple(hooks)))
-            tasks = [_task(plan, i, k, *packed) for i, k in todo]
-            _submit_and_wait(c, tasks, plan.members * len(plan.cases), plan.members * len(plan.cases) - len(todo),
-                             progress, store=str(path), times=times)
-        counts = st.finish(path)
-        if paths is not None:
-            if counts["pending"] == 0:
-                st.to_netcdf(path, paths)
-                st.remove(path)
-                ds = xr.load_dataset(target)
-            else:
-                ds = st.open_store(path).load()
-        elif target is None:
-            ds = st.open_store(path).load()
+    # one writer per target (its lock beside it), as for a single run: a second ensemble to it exits at once
+    with lock_target(OutputPaths(target)) if target is not None else contextlib.nullcontext():
+        if path.exists():
+            if not resume:
+                raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
+            status = st.check_resumable(path, plan)
+            done = int((status != st.PENDING).sum())
+            say(f"resuming {path}: {done} of {status.size} members already finished, running {status.size - done}")
         else:
-            ds = st.open_store(path)
-    finally:
-        if tmp is not None:
-            st.remove(tmp)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            st.create(path, plan)
+            status = st.status(path)
+        try:
+            with open_client(scheduler, workers, client=client, dashboard=dashboard, log=say) as c:
+                times = st.output_times(plan.configs[0])
+                todo = [(i, k) for i in range(len(plan.cases)) for k in range(plan.members)
+                        if status[i, k] == st.PENDING]
+                packed = (pack_processes(dict(processes if processes is not None else plan.scene.processes)),
+                          pack_processes(tuple(hooks)))
+                tasks = [_task(plan, i, k, *packed) for i, k in todo]
+                total = plan.members * len(plan.cases)
+                _submit_and_wait(c, tasks, total, total - len(todo), progress, store=str(path), times=times)
+            counts = st.finish(path)
+            if paths is not None:
+                if counts["pending"] == 0:
+                    st.to_netcdf(path, paths)
+                    st.remove(path)
+                    ds = xr.load_dataset(target)
+                else:
+                    ds = st.open_store(path).load()
+            elif target is None:
+                ds = st.open_store(path).load()
+            else:
+                ds = st.open_store(path)
+        finally:
+            if tmp is not None:
+                st.remove(tmp)
     return ds
 
 

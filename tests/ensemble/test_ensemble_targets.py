@@ -82,3 +82,29 @@ def test_an_ensemble_output_is_replaced_by_a_new_ensemble(dask_client, cli_run, 
     with xr.open_dataset(out) as ds:
         assert ds.sizes["time"] == 3 and (ds.member_status.values == st.COMPLETED).all()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["e.nc", "tiny.toml"]
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".zarr"])
+def test_an_ensemble_to_a_target_another_run_holds_is_refused_at_once(cli_run, tiny_scene, tmp_path, suffix):
+    """One writer per target (issue 26, finding 2) for ensembles too: the lock a run holds beside it."""
+    from beachsim.beach.engine.output_files import OutputPaths, lock_target
+
+    import threading
+
+    out = tmp_path / f"e{suffix}"
+    held, done = threading.Event(), threading.Event()
+
+    def other_run():  # another thread holds it, as another process would (flock is per open file)
+        with lock_target(OutputPaths(out)):
+            held.set()
+            done.wait(60)
+    t = threading.Thread(target=other_run)
+    t.start()
+    held.wait(60)
+    try:
+        code, _, err = _ensemble(cli_run, tiny_scene(), out, "--scheduler", NOWHERE)
+    finally:
+        done.set()
+        t.join(60)
+    assert code == 2 and "is being written by another beachsim run" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.toml"]  # the other run's lock went with it

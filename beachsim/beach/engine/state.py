@@ -245,7 +245,8 @@ class PebbleState:
         for k, hi in (("n", hot), ("n_slots", cold), ("next_pid", None)):
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0 or (hi is not None and v > hi):
-                raise ValueError(f"state count {k} = {v!r}; allowed: an integer in [0, {hi if hi is not None else 'inf'}]")
+                top = "inf" if hi is None else hi
+                raise ValueError(f"state count {k} = {v!r}; allowed: an integer in [0, {top}]")
         n = self.n
         checks = (("slot", self.slot[:n], 0, self.n_slots - 1), ("cell", self.cell[:n], 0, n_cells - 1),
                   ("status", self.status[:n], 0, max(STATUS_NAMES)),
