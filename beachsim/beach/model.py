@@ -311,6 +311,8 @@ class Beach:
         paths = OutputPaths.of(out)
         check_target(paths.target)
         check_resources(cfg, self.source, processes=self.classes)
+        # a resume writes a new partial file and journal beside the old ones before it renames them
+        check_disk(cfg, paths.target.parent, processes=self.classes)
         kw = dict(stop=stop, load=load, hooks=hooks, checkpoint_seconds=checkpoint_seconds,
                   checkpoint_outputs=checkpoint_outputs)
         with lock_target(paths):  # one run per target (the run it may start again takes the same lock)
