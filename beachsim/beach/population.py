@@ -51,10 +51,10 @@ def population_keys(count, length, log_sd, lo_len, hi_len, y1, y2, sd, what):
         "x_min": Key("float", 0.0, "m", f"{what} positions are uniform on [x_min, x_max]", lo=0.0),
         "x_max": Key("float", None, "m", f"upper end of the {what} positions (None: see section doc)",
                      lo=0.0, nullable=True),
-        "from_csv": Key("str", None, "-", f"pebble CSV (docs/calibration.md) resampled with replacement to the "
+        "from_csv": Key("str", None, "path", f"pebble CSV (docs/calibration.md) resampled with replacement to the "
                         f"{what} pebbles: replaces the length and shape distributions, and for initial the "
-                        f"positions when the file has x_m (a relative path is from the working directory; "
-                        f"None: the distributions above)", nullable=True),
+                        f"positions when the file has x_m (a relative path in a scene file is relative to that "
+                        f"file; None: the distributions above)", nullable=True),
     }
     if count is not None:
         keys = {"count": Key("int", count, "1", "number of pebbles at t = 0", lo=0, hi=10**9), **keys}
@@ -121,8 +121,11 @@ def sample_population(rng: np.random.Generator, k: int, p: dict, sand_threshold:
 
 
 @functools.lru_cache(maxsize=8)
-def _csv_rows(path: str, mtime: float, sand_threshold: float):
-    """The rows of a pebble CSV kept (smallest half-axis >= the sand threshold): half-axes (mm), x (m)."""
+def _csv_rows(path: str, version, sand_threshold: float):
+    """The rows of a pebble CSV kept (smallest half-axis >= the sand threshold): half-axes (mm), x (m).
+
+    ``version`` (the file's mtime, size and inode) makes a changed file a new cache entry.
+    """
     s = read_pebbles(path)
     keep = s.short / 2.0 >= sand_threshold
     if not keep.any():
@@ -133,10 +136,11 @@ def _csv_rows(path: str, mtime: float, sand_threshold: float):
 
 def _read_csv(path: str, sand_threshold: float):
     try:
-        mtime = os.stat(path).st_mtime
-    except OSError as e:
-        raise ObservationError(f"{path}: cannot read the pebble file ({e.strerror})") from None
-    return _csv_rows(path, mtime, float(sand_threshold))
+        st = os.stat(path)
+    except OSError:
+        st = None  # read_pebbles names the file and the reason
+    key = (st.st_mtime_ns, st.st_size, st.st_ino) if st is not None else None
+    return _csv_rows(path, key, float(sand_threshold))
 
 
 def _resample_csv(rng, k, p, sand_threshold, domain_length, section):
@@ -172,8 +176,8 @@ def check_population(c: dict, sec: str, source: str, x_max_default: float) -> No
         except ObservationError as e:
             raise ConfigError(source, f"{sec}.from_csv", str(e)) from None
         if has_x and sec == "initial" and xs.max() > L:
-            raise ConfigError(source, f"{sec}.from_csv", f"{p['from_csv']}: station x_m = {xs.max()!r} m is "
-                              f"beyond domain.length = {L}")
+            raise ConfigError(source, f"{sec}.from_csv", f"{p['from_csv']}: a station x_m is beyond "
+                              f"domain.length = {L}")
     xmax = p["x_max"] if p["x_max"] is not None else x_max_default
     if not p["x_min"] < xmax <= L:
         raise ConfigError(source, f"{sec}.x_max", f"need {sec}.x_min < {sec}.x_max <= domain.length = {L}; "

@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from beachsim.config.input_files import InputFileError, read_input_text
+
 #: accepted names of the three axis columns (lower case), in the order long, intermediate, short
 AXIS_COLUMNS = (("long_mm", "long", "a_mm", "a"), ("intermediate_mm", "intermediate", "b_mm", "b"),
                 ("short_mm", "short", "c_mm", "c"))
@@ -105,8 +107,8 @@ def _column(header: list[str], names: tuple[str, ...], path: str, what: str, req
         raise ObservationError(f"{path}: header: more than one {what} column ({', '.join(header[i] for i in found)})")
     if not found:
         if required:
-            raise ObservationError(f"{path}: header: no {what} column; expected one of {', '.join(names)}; "
-                                   f"got columns {', '.join(header)}")
+            # the header is not echoed: the file may be anything a scene or option names
+            raise ObservationError(f"{path}: header: no {what} column; expected one of {', '.join(names)}")
         return None
     return found[0]
 
@@ -118,36 +120,46 @@ def _number(text: str, path: str, row: int, col: str, *, optional: bool) -> floa
     try:
         v = float(s)
     except ValueError:
-        raise ObservationError(f"{path}: row {row}: {col} = {text!r} is not a number") from None
+        raise ObservationError(f"{path}: row {row}: {col} is not a number") from None
     if not math.isfinite(v):
-        raise ObservationError(f"{path}: row {row}: {col} = {text!r} is not allowed; allowed: a finite number")
+        raise ObservationError(f"{path}: row {row}: {col} is not allowed; allowed: a finite number")
     return v
 
 
 def read_pebbles(path: str | os.PathLike) -> PebbleSample:
     """Read and validate a pebble CSV (format in the module docstring).
 
-    Rows are numbered as in the file (the header is row 1).
+    Rows are numbered as the file's lines (the first line is row 1). The file is read by
+    :mod:`beachsim.config.input_files` (a regular UTF-8 file within its size limit); messages name
+    the file, the row and the column, never the file's text or values.
 
     Raises
     ------
     ObservationError
-        Missing file, missing or repeated axis columns, a value that is not a
+        Missing file, not a regular file, too large, not UTF-8 text, missing or repeated axis columns,
+        a value that is not a
         finite number, non-positive axes, axes out of order, a negative ``x_m``,
         some rows with a station position and others without, or no pebbles.
     """
     path = os.fspath(path)
     try:
-        with open(path, newline="", encoding="utf-8") as f:
-            lines = [(i + 1, ln) for i, ln in enumerate(f.read().splitlines())]
-    except OSError as e:
-        raise ObservationError(f"{path}: cannot read the pebble file ({e.strerror})") from None
-    lines = [(i, ln) for i, ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+        text = read_input_text(path, "pebbles", "pebble file")
+    except InputFileError as e:
+        raise ObservationError(str(e)) from None
+    lines = [(i, ln) for i, ln in enumerate(text.splitlines(), 1) if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
         raise ObservationError(f"{path}: empty pebble file; expected a header row such as "
                                f"{','.join(_WRITE_HEADER)}")
-    rows = list(csv.reader([ln for _, ln in lines]))
-    header, numbers = rows[0], [i for i, _ in lines]
+    reader = csv.reader(ln for _, ln in lines)
+    rows, numbers = [], []
+    try:
+        for r in reader:
+            rows.append(r)
+            numbers.append(lines[reader.line_num - 1][0])  # the file's line where the row ends
+    except csv.Error:
+        raise ObservationError(f"{path}: row {lines[min(reader.line_num, len(lines)) - 1][0]}: not a CSV "
+                               "row") from None
+    header = rows[0]
     cols = [_column(header, names, path, names[1] + " axis", True) for names in AXIS_COLUMNS]
     cx = _column(header, _X_COLUMNS, path, "station position", False)
     ct = _column(header, ("time",), path, "time", False)
@@ -158,13 +170,13 @@ def read_pebbles(path: str | os.PathLike) -> PebbleSample:
             raise ObservationError(f"{path}: row {row}: {len(fields)} fields, the header has {len(header)}")
         a, b, c = (_number(fields[k], path, row, header[k], optional=False) for k in cols)
         if not c > 0:
-            raise ObservationError(f"{path}: row {row}: {header[cols[2]]} = {c!r} is not allowed; allowed: > 0 mm")
+            raise ObservationError(f"{path}: row {row}: {header[cols[2]]} is not allowed; allowed: > 0 mm")
         if not a >= b >= c:
-            raise ObservationError(f"{path}: row {row}: axes must satisfy long >= intermediate >= short; got "
-                                   f"{header[cols[0]]}={a!r}, {header[cols[1]]}={b!r}, {header[cols[2]]}={c!r}")
+            raise ObservationError(f"{path}: row {row}: axes must satisfy long >= intermediate >= short "
+                                   f"({header[cols[0]]} >= {header[cols[1]]} >= {header[cols[2]]})")
         x = _number(fields[cx], path, row, header[cx], optional=True) if cx is not None else math.nan
         if x < 0:
-            raise ObservationError(f"{path}: row {row}: {header[cx]} = {x!r} is not allowed; allowed: >= 0 m "
+            raise ObservationError(f"{path}: row {row}: {header[cx]} is not allowed; allowed: >= 0 m "
                                    f"(x = 0 is the seaward edge)")
         out["long"].append(a)
         out["intermediate"].append(b)

@@ -32,9 +32,11 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import tomllib
 from dataclasses import dataclass, field
 
+from beachsim.config.input_files import InputFileError, read_input_text
 from beachsim.config.keys import ConfigError, Key
 from beachsim.observations.pebbles import ObservationError
 
@@ -92,7 +94,7 @@ class Targets:
 
 def _fields(d, decl: dict, where: str, source: str) -> dict:
     if not isinstance(d, dict):
-        raise ObservationError(f"{source}: {where}: must be a table; got {d!r}")
+        raise ObservationError(f"{source}: {where}: must be a table; got a {type(d).__name__}")
     unknown = sorted(set(d) - set(decl))
     if unknown:
         raise ObservationError(f"{source}: {where}.{unknown[0]}: unknown key; allowed: {', '.join(decl)}")
@@ -133,12 +135,17 @@ def read_targets(path: str | os.PathLike) -> Targets:
     """
     path = os.fspath(path)
     try:
-        with open(path, "rb") as f:
-            raw = tomllib.load(f)
-    except OSError as e:
-        raise ObservationError(f"{path}: cannot read the targets file ({e.strerror})") from None
-    except tomllib.TOMLDecodeError as e:
+        raw = tomllib.loads(read_input_text(path, "targets", "targets file"))
+    except InputFileError as e:
+        raise ObservationError(str(e)) from None
+    except tomllib.TOMLDecodeError as e:  # its message names the line and column, not the text
         raise ObservationError(f"{path}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise ObservationError(f"{path}: nested too deep for a targets file (tables of numbers and lists of "
+                               "numbers)") from None
+    except ValueError:  # an integer beyond Python's int-string conversion limit
+        raise ObservationError(f"{path}: holds an integer of more than {sys.get_int_max_str_digits()} digits; "
+                               "no target takes such a number") from None
     unknown = sorted(set(raw) - {"title", "dominant_ratio", "size_profile", "zingg"})
     if unknown:
         raise ObservationError(f"{path}: {unknown[0]}: unknown table; allowed: title, dominant_ratio, "

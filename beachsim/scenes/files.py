@@ -5,8 +5,11 @@ import difflib
 import importlib.resources
 import os
 import re
+import sys
 import tomllib
 from pathlib import Path
+
+from beachsim.config.input_files import InputFileError, read_input_text
 
 #: where a wheel or sdist build copies the top-level ``scenarios/*.toml`` (``setup.py``); the
 #: repository's ``scenarios/`` stays the only source: this folder exists only in an installed package
@@ -74,16 +77,10 @@ def resolve_scene(scene: str | os.PathLike) -> Path:
 def read_toml(path: str | os.PathLike) -> dict:
     """Parse a TOML file; a malformed file raises :class:`ScenarioError` with ``file:line:column``."""
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise ScenarioError(f"{p}: cannot read scene file: {e.strerror or e}") from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        kind = "a binary file" if b"\0" in data[:4096] else "not UTF-8 text"
-        raise ScenarioError(f"{p}: {kind} (byte 0x{data[e.start]:02x} at offset {e.start}); a scene is a "
-                            "UTF-8 TOML text file") from None
+    try:  # a regular UTF-8 file within the scene size limit; messages never show its text
+        text = read_input_text(p, "scene", "scene file (UTF-8 TOML text)")
+    except InputFileError as e:
+        raise ScenarioError(str(e)) from None
     if not text.strip() or all(not ln.strip() or ln.lstrip().startswith("#") for ln in text.splitlines()):
         raise ScenarioError(f"{p}: the scene file is empty (no keys); 'beachsim list' lists the shipped scenes, "
                             "'beachsim schema' the keys a scene may set")
@@ -93,15 +90,29 @@ def read_toml(path: str | os.PathLike) -> dict:
         raise ScenarioError(f"{p}: nesting too deep for a scene (at most {MAX_DEPTH} levels of tables and "
                             "arrays)") from None
     except tomllib.TOMLDecodeError as e:
-        msg = str(e)
-        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
-        if m:
-            line, col = int(m.group(1)), int(m.group(2))
-            what = msg[:m.start()].strip()
-            src = text.splitlines()[line - 1].strip() if 0 < line <= len(text.splitlines()) else ""
-            raise ScenarioError(f"{p}:{line}:{col}: malformed TOML: {what}" +
-                                (f" in {src!r}" if src else "")) from None
-        raise ScenarioError(f"{p}: malformed TOML: {msg}") from None
+        _malformed(p, text, e)
+    except ValueError as e:  # an integer beyond Python's int-string conversion limit (not a TOMLDecodeError)
+        raise ScenarioError(f"{p}: {too_many_digits()}") from None
+
+
+def too_many_digits() -> str:
+    """The message for a TOML integer beyond Python's int-string conversion limit (``ValueError``, not a
+    ``TOMLDecodeError``, from :mod:`tomllib`)."""
+    return (f"an integer of more than {sys.get_int_max_str_digits()} digits (Python's int-string conversion "
+            "limit); no scene key takes such a number")
+
+
+def _malformed(p: Path, text: str, e: tomllib.TOMLDecodeError):
+    """Raise the ScenarioError of a malformed scene: ``file:line:column``, the parser's message and the line."""
+    msg = str(e)
+    m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+    if m:
+        line, col = int(m.group(1)), int(m.group(2))
+        what = msg[:m.start()].strip()
+        src = text.splitlines()[line - 1].strip() if 0 < line <= len(text.splitlines()) else ""
+        raise ScenarioError(f"{p}:{line}:{col}: malformed TOML: {what}" +
+                            (f" in {src!r}" if src else "")) from None
+    raise ScenarioError(f"{p}: malformed TOML: {msg}") from None
 
 
 #: deepest nesting of tables and arrays a scene may have (sections hold lists of lists at most)

@@ -139,6 +139,7 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
     """
     if isinstance(scene, Mapping):
         path, raw, src = None, copy.deepcopy(dict(scene)), name or "<config>"
+        raw = resolve_paths(raw, Path.cwd(), processes)  # a scene built in code: from the working directory
         name = name or "scene"
         desc = ""
     else:
@@ -156,6 +157,7 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
         # coefficients); an error on an overridden key names that override
         for ov in ovs:
             raw = apply_override(raw, ov)
+        raw = resolve_paths(raw, Path.cwd(), processes)  # a path given with --set: from the working directory
         try:
             kind, label, cfg, ensemble = _validate(raw, f"{src} with --set {' --set '.join(ovs)}", None, processes)
         except ScenarioError as e:
@@ -171,16 +173,24 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
 
 
 def resolve_paths(raw: dict, base: Path, processes: dict | None = None) -> dict:
-    """A scene with its relative file paths (keys of unit ``"path"``, e.g. ``forcing.file``) made relative to
-    ``base`` (the scene file's directory), so a scene and its data files travel together."""
+    """A scene with its file paths (keys of unit ``"path"``: ``forcing.file``, ``initial.from_csv``,
+    ``supply.from_csv``, a user process's) made absolute, a relative one taken from ``base``.
+
+    ``base`` is the scene file's folder (so a scene and its data files travel together), or the
+    working directory for a scene given as a dict and for a path given with ``--set``. The absolute
+    path is what ``config_json`` keeps, so a resumed run or ``Beach.from_dataset`` finds the file from
+    any working directory. ``..`` is allowed: a scene may name any file its user can read (the rule
+    and the reason are in docs/scenarios.md, "Files a scene reads"); ``~`` is not expanded.
+    """
     schema = build_schema({**PROCESSES, **(processes or {})}) if processes else SCHEMA
+    base = Path(os.path.abspath(base))
     for sec, keys in schema.items():
         if not (isinstance(keys, dict) and isinstance(raw.get(sec), dict)):
             continue
         for k, decl in keys.items():
             v = raw[sec].get(k)
-            if decl.unit == "path" and isinstance(v, str) and not os.path.isabs(v):
-                raw[sec][k] = str(base / v)
+            if decl.unit == "path" and isinstance(v, str) and v:
+                raw[sec][k] = os.path.join(base, v)  # an absolute v stays as it is
     return raw
 
 

@@ -13,7 +13,8 @@ import tomllib
 from collections.abc import Mapping
 from typing import Any
 
-from beachsim.scenes.files import MAX_DEPTH, ScenarioError, check_depth
+from beachsim.config.values import short_repr
+from beachsim.scenes.files import MAX_DEPTH, ScenarioError, check_depth, too_many_digits
 
 
 def parse_override(expr: str) -> tuple[list[str], Any]:
@@ -42,8 +43,10 @@ def parse_override(expr: str) -> tuple[list[str], Any]:
         if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_\-]*", raw):
             value = raw  # a bare word: a string choice such as a law name
         else:
-            raise ScenarioError(f"--set {expr!r}: VALUE {raw!r} is not a TOML value (numbers, true/false, "
-                                f"\"strings\", [arrays]){_quote_hint(key, raw)}") from None
+            raise ScenarioError(f"--set {short_repr(expr)}: VALUE {short_repr(raw)} is not a TOML value (numbers, "
+                                f"true/false, \"strings\", [arrays]){_quote_hint(key, raw)}") from None
+    except ValueError:  # tomllib's int() of more digits than Python converts (not a TOMLDecodeError)
+        raise ScenarioError(f"--set {key}: VALUE is {too_many_digits()}") from None
     return parts, value
 
 

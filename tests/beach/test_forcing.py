@@ -148,9 +148,9 @@ def test_unforced_output_times_are_unchanged():
 
 
 @pytest.mark.parametrize("rows,message", [
-    ([(0.1, 1.0), (T_END, 1.0)], r"covers \[0.1, 0.4\] s; it must cover the run"),
-    ([(0.0, 1.0), (0.2, 1.0)], r"must cover the run \[0, time.t_end = 0.4\]"),
-    ([(0.0, 1.0), (0.2, -1.0), (T_END, 1.0)], r"intensity must be finite and >= 0; got -1.0 at time 0.2"),
+    ([(0.1, 1.0), (T_END, 1.0)], r"must cover the run .*; it starts after 0"),
+    ([(0.0, 1.0), (0.2, 1.0)], r"must cover the run \[0, time.t_end = 0.4\] s .*; it ends before t_end"),
+    ([(0.0, 1.0), (0.2, -1.0), (T_END, 1.0)], r"intensity must be finite and >= 0; data row 2 is not"),
     ([(0.0, 1.0), (0.0, 1.0), (T_END, 1.0)], "strictly increasing"),
     ([(0.0, 200.0), (T_END, 1.0)], r"time.dt: restoring_rate \* dt \* \(largest transport intensity"),
 ])
@@ -163,7 +163,7 @@ def test_bad_records_are_clear_errors(tmp_path, rows, message):
 def test_missing_file_column_and_origin_are_clear_errors(tmp_path):
     with pytest.raises(ConfigError, match="forcing.file: must be given"):
         Beach(_scene(forcing={}))
-    with pytest.raises(ConfigError, match="forcing.file: no such file"):
+    with pytest.raises(ConfigError, match="forcing.file: .*none.csv: no such file"):
         Beach(_scene(forcing={"file": str(tmp_path / "none.csv")}))
     rec = _csv(tmp_path / "r.csv", [(0.0, 1.0), (T_END, 1.0)])
     with pytest.raises(ConfigError, match=r"forcing.file: .*must name columns 'time' and 'hs'"):

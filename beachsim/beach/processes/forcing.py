@@ -37,11 +37,13 @@ from __future__ import annotations
 import csv
 import hashlib
 import os
+import re
 from pathlib import Path
 
 import numpy as np
 
 from beachsim.beach.engine.process import Context, Process
+from beachsim.config.input_files import check_input_file, read_input_bytes, read_input_text
 from beachsim.config.keys import ConfigError, Key
 
 KINDS = ("wave_height", "intensity")
@@ -98,60 +100,111 @@ class ForcingClock:
         return dt * self.abrasion.mean(t, t + dt)
 
 
-def _parse_origin(origin: str, source: str) -> np.datetime64:
+#: the forms of ``forcing.time_origin``: an ISO 8601 date, optionally a time (UTC; a trailing Z allowed)
+_ORIGIN = re.compile(r"\d{4}-\d{2}-\d{2}([ T]\d{2}:\d{2}(:\d{2}(\.\d+)?)?)?Z?")
+
+
+def _parse_origin(origin, source: str) -> np.datetime64:
+    """``forcing.time_origin`` as a date; ConfigError unless a real ISO date (not "", "NaT", "now", a zone)."""
+    bad = ConfigError(source, "forcing.time_origin", f"must be an ISO date and time (UTC) such as "
+                      f"'2024-01-01 00:00:00'; got {origin!r}")
+    if not (isinstance(origin, str) and _ORIGIN.fullmatch(origin.strip())):
+        raise bad
     try:
-        return np.datetime64(origin.replace(" ", "T").rstrip("Z"), "s")
-    except ValueError:
-        raise ConfigError(source, "forcing.time_origin", f"must be an ISO date and time such as "
-                          f"'2024-01-01 00:00:00'; got {origin!r}") from None
+        d = np.datetime64(origin.strip().replace(" ", "T").rstrip("Z"), "s")
+    except ValueError:  # a month 13, a day 32
+        raise bad from None
+    if np.isnat(d):
+        raise bad
+    return d
 
 
-def _seconds(raw, origin: np.datetime64, where: str) -> np.ndarray:
-    """Numbers (s) as they are; dates as seconds since ``origin``."""
+def _seconds(raw, origin: np.datetime64, where: str, lines=None) -> np.ndarray:
+    """Numbers (s) as they are; dates as seconds since ``origin``.
+
+    ``lines`` (the file's line number of each entry, CSV) names the entry in an error; never its text.
+    """
     arr = np.asarray(raw)
     if np.issubdtype(arr.dtype, np.datetime64):  # a CF time axis decoded by xarray
         return (arr - origin) / np.timedelta64(1, "s")
     try:
-        return np.array([float(x) for x in raw])
+        return np.array([float(x) for x in raw], dtype=float)
     except (TypeError, ValueError):
         pass
-    try:
-        dates = np.array([np.datetime64(str(x).strip().replace(" ", "T").rstrip("Z"), "s") for x in raw])
-    except ValueError as e:
-        raise ValueError(f"{where}: the time column holds neither numbers (s) nor ISO dates ({e})") from None
-    return (dates - origin) / np.timedelta64(1, "s")
+    dates = []
+    for j, x in enumerate(raw):
+        try:
+            dates.append(np.datetime64(str(x).strip().replace(" ", "T").rstrip("Z"), "s"))
+        except ValueError:
+            at = f"line {lines[j]}" if lines is not None else f"time entry {j}"
+            raise ValueError(f"{where}: {at}: column 'time' holds neither a number (s) nor an ISO date") from None
+    return (np.array(dates) - origin) / np.timedelta64(1, "s")
+
+
+NETCDF_SUFFIXES = (".nc", ".nc4", ".cdf")
+
+
+def _is_netcdf(path) -> bool:
+    return Path(path).suffix.lower() in NETCDF_SUFFIXES
 
 
 def read_record(path: str, variable: str, origin: np.datetime64) -> tuple[np.ndarray, np.ndarray]:
     """``(times in s since origin, values)`` of a CSV (header row with ``time`` and ``variable``) or netCDF file.
 
+    The file is read by :mod:`beachsim.config.input_files` (a regular file, within its size limit,
+    UTF-8 for a CSV); messages name the file, the line and the column, never the file's text.
+
     Raises
     ------
     ValueError
-        Naming the file and what is wrong (missing column, unreadable number).
+        Naming the file and what is wrong (not a regular file, too large, missing column, a field that
+        is not a number, on which line).
     """
     p = Path(path)
-    if p.suffix.lower() in (".nc", ".nc4", ".cdf"):
+    if _is_netcdf(p):
         import xarray as xr
 
-        with xr.open_dataset(p) as ds:
+        check_input_file(p, "forcing_netcdf", "forcing record")
+        try:
+            ds = xr.open_dataset(p)
+        except (OSError, ValueError) as e:
+            raise ValueError(f"{path}: cannot read as netCDF ({type(e).__name__})") from None
+        with ds:
             if "time" not in ds.variables or variable not in ds.variables:
                 raise ValueError(f"{path}: needs variables 'time' and {variable!r}; has {sorted(ds.variables)}")
             return _seconds(ds["time"].values, origin, path), np.asarray(ds[variable].values, dtype=float).ravel()
-    with open(p, newline="", encoding="utf-8") as f:
-        rows = [r for r in csv.reader(line for line in f if line.strip() and not line.lstrip().startswith("#"))]
-    if not rows:
+    text = read_input_text(p, "forcing_csv", "forcing record")
+    numbered = [(n, ln) for n, ln in enumerate(text.splitlines(), 1)
+                if ln.strip() and not ln.lstrip().startswith("#")]
+    if not numbered:
         raise ValueError(f"{path}: empty record")
+    reader = csv.reader(ln for _, ln in numbered)
+    rows, lines = [], []
+    try:
+        for r in reader:
+            rows.append(r)
+            lines.append(numbered[reader.line_num - 1][0])
+    except csv.Error:
+        raise ValueError(f"{path}: line {numbered[min(reader.line_num, len(numbered)) - 1][0]}: not a CSV "
+                         "row") from None
     head = [h.strip() for h in rows[0]]
     if "time" not in head or variable not in head:
-        raise ValueError(f"{path}: the header row must name columns 'time' and {variable!r}; got {head}")
+        # the header is not echoed: a file that is no record (any file a scene names) must not be shown
+        raise ValueError(f"{path}: line {lines[0]}: the header row must name columns 'time' and {variable!r}")
     it, iv = head.index("time"), head.index(variable)
-    body = rows[1:]
-    try:
-        values = np.array([float(r[iv]) for r in body])
-    except (IndexError, ValueError) as e:
-        raise ValueError(f"{path}: column {variable!r} must hold numbers ({e})") from None
-    return _seconds([r[it] for r in body], origin, path), values
+    body, body_lines = rows[1:], lines[1:]
+    values = np.empty(len(body))
+    for j, (r, n) in enumerate(zip(body, body_lines)):
+        try:
+            values[j] = float(r[iv])
+        except (IndexError, ValueError):
+            raise ValueError(f"{path}: line {n}: column {variable!r} must hold a number") from None
+    times = []
+    for r, n in zip(body, body_lines):
+        if it >= len(r):
+            raise ValueError(f"{path}: line {n}: no 'time' field")
+        times.append(r[it])
+    return _seconds(times, origin, path, body_lines), values
 
 
 class Forcing(Process):
@@ -207,26 +260,31 @@ class Forcing(Process):
             raise ConfigError(source, "time.unit_seconds", f"{unit!r} is not allowed with process 'forcing' "
                               "(its time unit is the second); allowed: 1 or unset")
         origin = _parse_origin(f["time_origin"], source)
-        if not os.path.isfile(f["file"]):
-            raise ConfigError(source, "forcing.file", f"no such file: {f['file']!r}")
         try:
             t, v = read_record(f["file"], f["variable"], origin)
         except (OSError, ValueError) as e:
             raise ConfigError(source, "forcing.file", str(e)) from None
+        # the record's own numbers are not echoed either: its data rows are named by their number
         where = f"record {f['file']!r}"
         if t.size == 0:
             raise ConfigError(source, "forcing.file", f"{where} has no rows")
-        if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
-            raise ConfigError(source, "forcing.file", f"{where}: times must be finite and strictly increasing")
+        if t.size != v.size:
+            raise ConfigError(source, "forcing.file", f"{where}: {t.size} times but {v.size} values of "
+                              f"{f['variable']!r}")
+        bad_t = ~np.isfinite(t) | np.append(False, np.diff(t) <= 0)
+        if bad_t.any():
+            raise ConfigError(source, "forcing.file", f"{where}: times must be finite and strictly increasing; "
+                              f"data row {int(np.flatnonzero(bad_t)[0]) + 1} is not")
         bad = ~(np.isfinite(v) & (v >= 0))
         if bad.any():
             j = int(np.flatnonzero(bad)[0])
-            raise ConfigError(source, "forcing.file", f"{where}: {f['variable']} must be finite and >= 0; got "
-                              f"{float(v[j])!r} at time {float(t[j])!r} s")
+            raise ConfigError(source, "forcing.file", f"{where}: {f['variable']} must be finite and >= 0; data "
+                              f"row {j + 1} is not")
         t_end = cfg["time"]["t_end"]
         if not (t[0] <= 0.0 and t[-1] >= t_end):
-            raise ConfigError(source, "forcing.file", f"{where} covers [{float(t[0])!r}, {float(t[-1])!r}] s; it must cover the "
-                              f"run [0, time.t_end = {t_end!r}] s")
+            raise ConfigError(source, "forcing.file", f"{where} must cover the run [0, time.t_end = {t_end!r}] s "
+                              f"(its first time <= 0, its last >= t_end); it " +
+                              ("starts after 0" if t[0] > 0.0 else "ends before t_end"))
         tr = cfg["transport"]
         if "transport" in cfg["processes"] and tr["law"] == "null_point":
             i_max = float(cls.intensities(f, t, v)[0].v.max())
@@ -244,8 +302,9 @@ class Forcing(Process):
 
     def attrs(self) -> dict:
         it, ia = self._clock.transport, self._clock.abrasion
-        with open(self.params["file"], "rb") as fh:  # the record is not in config_json: identify it
-            digest = hashlib.sha256(fh.read()).hexdigest()
+        kind = "forcing_netcdf" if _is_netcdf(self.params["file"]) else "forcing_csv"
+        # the record is not in config_json: identify it
+        digest = hashlib.sha256(read_input_bytes(self.params["file"], kind, "forcing record")).hexdigest()
         return {"forcing_file": os.path.basename(self.params["file"]), "forcing_sha256": digest,
                 "forcing_rows": int(self.times.size),
                 "forcing_max_transport_intensity": float(it.v.max()),
