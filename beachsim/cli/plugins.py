@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import hashlib
 import importlib
-import importlib.util
-import sys
 from pathlib import Path
 
 from beachsim.beach.engine.process import Process
+from beachsim.beach.processes import PROCESSES
+from beachsim.beach.schema import build_schema
+from beachsim.config.input_files import InputFileError, load_module_file
 
 
 class ProcessSpecError(ValueError):
@@ -33,17 +34,22 @@ def load_process(spec: str) -> type[Process]:
         # the same name in every process (str hash() is salted per process): numba's on-disk cache of
         # the module's kernels names the module, and a dask worker loads the file under this name too
         name = f"beachsim_user_{path.stem}_{hashlib.sha1(str(path.resolve()).encode()).hexdigest()[:16]}"
-        module = sys.modules.get(name)
-        if module is None:
-            loader_spec = importlib.util.spec_from_file_location(name, path)
-            module = importlib.util.module_from_spec(loader_spec)
-            sys.modules[name] = module
-            loader_spec.loader.exec_module(module)
+        try:
+            module = load_module_file(path, name)
+        except InputFileError as e:
+            raise ProcessSpecError(f"--process {spec!r}: {e}") from None
     else:
         try:
             module = importlib.import_module(mod_name)
+        except KeyboardInterrupt:
+            raise
         except ImportError as e:
             raise ProcessSpecError(f"--process {spec!r}: cannot import module {mod_name!r}: {e}") from None
+        except BaseException as e:  # noqa: BLE001 - SystemExit or an error of the module's top-level code
+            what = f"called sys.exit({e.code!r})" if isinstance(e, SystemExit) else type(e).__name__
+            raise ProcessSpecError(f"--process {spec!r}: module {mod_name!r} {what} while loading" +
+                                   (f": {' '.join(str(e).split())}" if str(e) and not isinstance(e, SystemExit)
+                                    else "")) from None
     cls = getattr(module, cls_name, None)
     if cls is None:
         raise ProcessSpecError(f"--process {spec!r}: {mod_name} has no {cls_name!r}")
@@ -55,9 +61,25 @@ def load_process(spec: str) -> type[Process]:
 
 
 def user_processes(specs) -> dict[str, type[Process]]:
-    """``{name: class}`` of the ``--process`` specs (empty when there are none)."""
+    """``{name: class}`` of the ``--process`` specs (empty when there are none), their declarations checked.
+
+    Raises
+    ------
+    ProcessSpecError
+        A spec that does not load (:func:`load_process`), or a class whose declarations are malformed
+        (an unknown ``operator``, a parameter that is not a ``Key``, a section name taken twice, ...):
+        the schema is built here, so the error names the ``--process`` spec, not a later scene error.
+    """
     out: dict[str, type[Process]] = {}
+    spec_of: dict[str, str] = {}
     for spec in specs or ():
         cls = load_process(spec)
         out[cls.name] = cls
+        spec_of[cls.name] = spec
+    if out:
+        try:
+            build_schema({**PROCESSES, **out})
+        except ValueError as e:
+            named = [s for n, s in spec_of.items() if repr(n) in str(e)] or list(spec_of.values())
+            raise ProcessSpecError(f"--process {named[0]!r}: {' '.join(str(e).split())}") from None
     return out

@@ -25,10 +25,13 @@ from __future__ import annotations
 
 import os
 import stat
+import sys
+import traceback
+import types
 from pathlib import Path
 
 __all__ = ["InputFileError", "SIZE_LIMITS", "check_input_file", "read_input_bytes", "read_input_text",
-           "input_files"]
+           "input_files", "load_module_file"]
 
 MiB = 2 ** 20
 
@@ -45,6 +48,8 @@ SIZE_LIMITS = {
     "forcing_csv": 64 * MiB,
     # a netCDF record is read as two arrays (not parsed as text) and hashed once for the output
     "forcing_netcdf": 1024 * MiB,
+    # a user process file (--process FILE.py:CLASS) is Python source: a few kB
+    "process": 16 * MiB,
 }
 
 
@@ -198,3 +203,55 @@ def input_files(cfg: dict, schema: dict) -> list[Path]:
                 if p not in out:
                     out.append(p)
     return out
+
+
+def _line_in(e: BaseException, path: str) -> str:
+    """`` at line N`` of the deepest traceback frame in ``path`` (where the file raised), or ``""``."""
+    lines = [f.lineno for f in traceback.extract_tb(e.__traceback__) if os.path.abspath(f.filename) == path]
+    return f" at line {lines[-1]}" if lines else ""
+
+
+def load_module_file(path: str | os.PathLike, name: str) -> types.ModuleType:
+    """Execute a Python file as the module ``name`` (kept in ``sys.modules``); a user process file.
+
+    Any failure to load is an :class:`InputFileError` of one line naming the file and what went wrong:
+    not a regular file or too large (checked before Python opens it, so a FIFO does not block), a
+    syntax error (with its line), an exception raised by the file's top-level code (its type, line
+    and message), and ``sys.exit()`` called while loading (a process file must only define). The
+    module is not left in ``sys.modules`` after a failure. ``KeyboardInterrupt`` stays an interrupt.
+
+    Raises
+    ------
+    InputFileError
+    """
+    import importlib.util
+
+    p = os.path.abspath(os.fspath(path))
+    if name in sys.modules:
+        return sys.modules[name]
+    check_input_file(p, "process", "process file")
+    spec = importlib.util.spec_from_file_location(name, p)
+    if spec is None or spec.loader is None:
+        raise InputFileError(f"{p}: cannot be loaded as a Python module (a .py file)")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # the file's own classes may look their module up while it loads
+    try:
+        spec.loader.exec_module(module)
+    except KeyboardInterrupt:
+        sys.modules.pop(name, None)
+        raise
+    except SyntaxError as e:
+        sys.modules.pop(name, None)
+        inner = os.path.abspath(e.filename) if e.filename else p
+        where = f"line {e.lineno}" if inner == p else f"{e.filename}, line {e.lineno}"
+        raise InputFileError(f"{p}: SyntaxError at {where}: {e.msg}") from None
+    except SystemExit as e:
+        sys.modules.pop(name, None)
+        raise InputFileError(f"{p}: called sys.exit({e.code!r}){_line_in(e, p)} while loading; a process "
+                             "file must only define its classes") from None
+    except BaseException as e:  # noqa: BLE001 - whatever user code raises while loading is a bad input file
+        sys.modules.pop(name, None)
+        msg = " ".join(str(e).split())
+        raise InputFileError(f"{p}: {type(e).__name__}{_line_in(e, p)} while loading" +
+                             (f": {msg}" if msg else "")) from None
+    return module

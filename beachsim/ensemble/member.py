@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import importlib.machinery
-import importlib.util
 import os
 import sys
 import time
@@ -11,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from beachsim.beach import Beach
+from beachsim.config.input_files import InputFileError, load_module_file
 from beachsim.ensemble import store as st
 
 
@@ -58,13 +58,13 @@ class FileClass:
     name: str
 
     def load(self) -> type:
-        mod = sys.modules.get(self.module)
-        if mod is None:
-            spec = importlib.util.spec_from_file_location(self.module, self.path)
-            mod = importlib.util.module_from_spec(spec)
-            sys.modules[self.module] = mod
-            spec.loader.exec_module(mod)
-        return getattr(mod, self.name)
+        """The class, its file loaded as on the command line (any failure, ``sys.exit()`` included, is an
+        ``InputFileError`` naming the file: the member fails with it, the worker goes on)."""
+        mod = load_module_file(self.path, self.module)
+        cls = getattr(mod, self.name, None)
+        if cls is None:
+            raise InputFileError(f"{self.path}: has no {self.name!r} (on this worker)")
+        return cls
 
 
 def _portable(cls):
@@ -178,7 +178,8 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
         else:
             value = reduce(ds, beach.pebbles()) if final_pebbles else reduce(ds)
         seconds = time.perf_counter() - t0
-    except Exception as e:  # noqa: BLE001 - a failed member is data, not a crash of the ensemble
+    except (Exception, SystemExit) as e:  # noqa: BLE001 - a failed member is data, not a crash of the ensemble
+        # (SystemExit too: user code calling sys.exit() must fail its member, not end the worker's task)
         msg = f"{type(e).__name__}: {' '.join(str(e).split())}"
         seconds = time.perf_counter() - t0
         if store is not None:
