@@ -64,5 +64,5 @@ def test_bad_csv_is_a_scene_error_naming_the_key(tmp_path, rows, needle):
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(ConfigError, match="initial.from_csv.*cannot read"):
+    with pytest.raises(ConfigError, match="initial.from_csv.*none.csv: no such file"):
         validate_config({"initial": {"from_csv": str(tmp_path / "none.csv")}}, "s.toml")
