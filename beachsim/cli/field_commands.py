@@ -70,6 +70,8 @@ def _read_observed(path: str):
 
 def cmd_calibrate(args) -> int:
     """Fit scene keys to field observations (issue 15); ``--process`` adds user process classes."""
+    if args.workers is not None and args.workers < 1:  # as for ensemble: refused before anything runs
+        raise InvalidInput(f"--workers {args.workers}: must be an integer >= 1")
     procs = user_processes(getattr(args, "process", None))
     # --seed is the members' root, not the scene's seed
     sc = load_scene(args.scene, args.set or [], processes=procs)

@@ -29,7 +29,7 @@ def load_process(spec: str) -> type[Process]:
         raise ProcessSpecError(f"--process {spec!r}: expected MODULE:CLASS or FILE.py:CLASS, e.g. my_processes.py:Wind")
     if mod_name.endswith(".py"):
         path = Path(mod_name)
-        if not path.is_file():
+        if not path.exists():  # a FIFO, a device or a directory is named by load_module_file
             raise ProcessSpecError(f"--process {spec!r}: no such file {str(path)!r}")
         # the same name in every process (str hash() is salted per process): numba's on-disk cache of
         # the module's kernels names the module, and a dask worker loads the file under this name too

@@ -206,3 +206,36 @@ def test_calibrate_interrupted_keeps_its_members_and_says_how_to_resume(tmp_path
     out, err = capsys.readouterr()
     assert f"resuming from {kept}: 1 finished member(s) kept" in out and "stopped by the test" in err
     assert calls == [kept, kept]
+
+
+DEEP = "x = " + "[" * 5000 + "]" * 5000 + "\n"
+
+
+@pytest.mark.parametrize("name, data, needle", [
+    ("latin1.csv", "long,intermediate,short\n60,40,20 # caf\xe9\n".encode("latin-1"), "line 2: not UTF-8 text"),
+    ("binary.csv", b"long,intermediate,short\n\0\x01\x02\xff" * 10, "line 2: a binary file"),
+    ("latin1.toml", "title = 'caf\xe9'\n".encode("latin-1"), "line 1: not UTF-8 text"),
+    ("binary.toml", bytes(range(256)) * 4, "a binary file"),
+    ("deep.toml", DEEP.encode(), "nested too deep"),
+    ("digits.toml", ("[[zingg]]\ncount = " + "1" * 5001 + "\n").encode(), "more than 4300 digits"),
+])
+def test_calibrate_unreadable_observation_files_exit_2_naming_the_file(tmp_path, scene, capsys, name, data,
+                                                                       needle):
+    """Finding 13 of issue 26: the codec's error, a recursion error or Python's digit limit were exit 1
+    without the file's name."""
+    obs = tmp_path / name
+    obs.write_bytes(data)
+    code = main(["calibrate", str(scene), "--observed", str(obs), "--fit", "transport.restoring_rate=1:5",
+                 "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and str(obs) in err[0] and needle in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_calibrate_workers_0_exits_2_before_anything_runs(tmp_path, scene, capsys):
+    obs = tmp_path / "w.toml"
+    obs.write_text("[size_profile]\nx = [1.0]\nvalue = [20.0]\nuncertainty = [1.0]\n")
+    code = main(["calibrate", str(scene), "--observed", str(obs), "--fit", "transport.restoring_rate=1:5",
+                 "--workers", "0", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--workers 0" in err[0] and not (tmp_path / "o").exists()
