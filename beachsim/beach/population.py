@@ -82,6 +82,44 @@ def _ratios(rng, k, p):
     return p["y1"] + p["shape_sd"] * rng.standard_normal(k), p["y2"] + p["shape_sd"] * rng.standard_normal(k)
 
 
+def _shape_ok(a, b):
+    """The draws that are pebbles: box ratios ``0 < y1 <= y2 <= 1`` (the Zingg triangle)."""
+    return (a > 0) & (a <= b) & (b <= 1)
+
+
+#: draws of the trial sample that validation makes of a population (fixed seed: validation is deterministic)
+TRIAL_DRAWS = 4096
+
+
+def check_sampling(p: dict, sec: str, n: float, sand_threshold: float, source: str) -> None:
+    """Refuse a population whose truncated distributions would make :func:`sample_population` fail.
+
+    A draw is kept when its shape is in the Zingg triangle and its smallest half-axis is at least the
+    sand threshold; a pebble still rejected after ``_MAX_ROUNDS`` redraws stops the run. From the
+    share ``q`` kept of :data:`TRIAL_DRAWS` trial draws, the expected number of such pebbles among the
+    ``n`` the run draws is ``n (1 - q)^rounds``; at 0.5 or more the scene is refused here, naming the
+    key that rejects most (``pebbles.sand_threshold`` or the shape keys).
+    """
+    if n <= 0 or p.get("from_csv") is not None:
+        return
+    rng = np.random.default_rng(0)
+    with np.errstate(all="ignore"):  # lengths beyond the float range are refused elsewhere, by their volume
+        ln, a, b = _lengths(rng, TRIAL_DRAWS, p), *_ratios(rng, TRIAL_DRAWS, p)
+        shape = _shape_ok(a, b)
+        big = shape & (a * ln / 2 >= sand_threshold)
+    q = float(big.mean())
+    if n * (1.0 - q) ** _MAX_ROUNDS < 0.5:
+        return
+    by_shape = shape.mean() < 0.5
+    key = f"{sec}.shape_sd" if by_shape and p["shape_distribution"] == "normal" else \
+        f"{sec}.y1" if by_shape else "pebbles.sand_threshold"
+    raise ConfigError(source, key, f"{sec} draws are kept {q:.2%} of the time ({shape.mean():.1%} have "
+                      f"0 < y1 <= y2 <= 1; of those, {big.sum() / max(shape.sum(), 1):.1%} a smallest half-axis "
+                      f">= pebbles.sand_threshold = {sand_threshold!r} mm): sampling {n:.3g} pebbles with at most "
+                      f"{_MAX_ROUNDS} redraws would fail; lower pebbles.sand_threshold, or change {sec}.length, "
+                      f"log_sd, y1, y2, shape_sd")
+
+
 def sample_population(rng: np.random.Generator, k: int, p: dict, sand_threshold: float, domain_length: float,
                       section: str = "population"):
     """Draw ``k`` pebbles: positions (m) and sorted half-axes (mm).
@@ -107,7 +145,7 @@ def sample_population(rng: np.random.Generator, k: int, p: dict, sand_threshold:
             break
         m = todo.size
         ln, a, b = _lengths(rng, m, p), *_ratios(rng, m, p)
-        ok = (a > 0) & (a <= b) & (b <= 1) & (a * ln / 2 >= sand_threshold)
+        ok = _shape_ok(a, b) & (a * ln / 2 >= sand_threshold)
         length[todo[ok]], y1[todo[ok]], y2[todo[ok]] = ln[ok], a[ok], b[ok]
         todo = todo[~ok]
     if todo.size:
@@ -193,6 +231,9 @@ def check_population(c: dict, sec: str, source: str, x_max_default: float) -> No
             and p["length"] / 2 * p["y1"] < thr:
         raise ConfigError(source, f"{sec}.length", f"gives a smallest half-axis length/2 * y1 = "
                           f"{p['length'] / 2 * p['y1']!r} mm below pebbles.sand_threshold = {thr!r}")
+    # the pebbles the run draws: the initial count, or the supply's rate over the run
+    n = p["count"] if "count" in p else float(p.get("rate", 0.0)) * c["time"]["t_end"]
+    check_sampling(p, sec, n, thr, source)
 
 
 #: sums of volumes must stay below the float64 range by this factor (room for sums over steps and supply)
