@@ -16,6 +16,8 @@ Eikonal abrasion speed is 1 mm per unit when ``abrasion.rate = 1``).
 """
 from __future__ import annotations
 
+import math
+
 from typing import Any
 
 from beachsim.beach.engine.diagnostics import diagnostic_names
@@ -291,6 +293,29 @@ def _check_base(c: dict, source: str) -> None:
     dt = c["time"]["dt"]
     if c["time"]["t_end"] < dt:
         raise ConfigError(source, "time.t_end", f"must be >= time.dt = {dt!r}; got {c['time']['t_end']!r}")
+    _check_snapshot_times(c, source)
+
+
+def _check_snapshot_times(c: dict, source: str) -> None:
+    """Every snapshot time is written: within the run and each in a step of its own.
+
+    The driver writes a snapshot at the first step ``k`` with ``t <= k dt`` (``Driver._snapshots``);
+    a time after the last step, or two times in one step, would silently give fewer snapshots.
+    """
+    dt, times = c["time"]["dt"], c["output"]["snapshot_times"]
+    n_steps = max(1, math.ceil(c["time"]["t_end"] / dt - 1e-9))
+    steps = {}
+    for t in sorted(times):
+        k = max(0, math.ceil(t / dt - 1e-9))
+        if k > n_steps:
+            raise ConfigError(source, "output.snapshot_times", f"{t!r} is after the run's end (time.t_end = "
+                              f"{c['time']['t_end']!r}, {n_steps} steps of {dt!r}); allowed: times in "
+                              f"[0, {n_steps * dt!r}]")
+        if k in steps:
+            raise ConfigError(source, "output.snapshot_times", f"{steps[k]!r} and {t!r} fall in the same step "
+                              f"(step {k} of time.dt = {dt!r}): one snapshot would be written; give each "
+                              "time once, each in a step of its own")
+        steps[k] = t
 
 
 def _check_geolocation(d: dict, source: str) -> None:

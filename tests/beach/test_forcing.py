@@ -213,3 +213,26 @@ def test_storm_scene_rates_are_combined_per_day():
     assert storm["time"]["dt"] == pytest.approx(comb["time"]["dt"] * day)
     for sec in ("domain", "initial", "friction"):
         assert storm[sec] == comb[sec]
+
+
+@pytest.mark.parametrize("origin", ["", "NaT", "nat", "now", "today", "2024-13-01", "2024-01-01T00:00+01:00",
+                                    "24-01-01"])
+def test_time_origin_must_be_a_real_iso_date(tmp_path, origin):
+    """Issue 26, finding 14: "" and "NaT" were accepted and wrote the CF units 'seconds since Na'."""
+    rec = _csv(tmp_path / "r.csv", [(0.0, 1.0), (T_END, 1.0)])
+    with pytest.raises(ConfigError, match="forcing.time_origin: must be an ISO date"):
+        Beach(_scene(forcing={"file": rec, "kind": "intensity", "variable": "intensity", "time_origin": origin}))
+
+
+@pytest.mark.parametrize("origin", ["2024-01-01", "2024-01-01 06:30", "2024-01-01T06:30:00Z", "1850-06-01 00:00:00"])
+def test_iso_time_origins_are_accepted(tmp_path, origin):
+    rec = _csv(tmp_path / "r.csv", [(0.0, 1.0), (T_END, 1.0)])
+    Beach(_scene(forcing={"file": rec, "kind": "intensity", "variable": "intensity", "time_origin": origin}))
+
+
+def test_record_errors_name_the_line_not_the_text(tmp_path):
+    p = tmp_path / "r.csv"
+    p.write_text("time,intensity\n0,1\n0.2,SECRETWORD\n")
+    with pytest.raises(ConfigError, match=r"r.csv: line 3: column 'intensity' must hold a number") as e:
+        Beach(_scene(forcing={"file": str(p), "kind": "intensity", "variable": "intensity"}))
+    assert "SECRETWORD" not in str(e.value)
