@@ -43,6 +43,7 @@ from beachsim.cli import ensemble_command, field_commands, file_commands, paper_
 from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput
 from beachsim.cli.plugins import ProcessSpecError
 from beachsim.config.keys import ConfigError
+from beachsim.ensemble.cluster import ClusterError
 from beachsim.scenes import ScenarioError
 
 
@@ -202,7 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _is_invalid_input(e: BaseException) -> bool:
-    return isinstance(e, (InvalidInput, ScenarioError, ConfigError, ProcessSpecError, OutputPathError, ResumeError))
+    return isinstance(e, (InvalidInput, ScenarioError, ConfigError, ProcessSpecError, OutputPathError, ResumeError,
+                          ClusterError))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -108,18 +108,19 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
     else:
         target = Path(out).resolve()
         path = _work_store(target)
-    if path.exists():
+    existed = path.exists()
+    if existed:
         if not resume:
             raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
         status = st.check_resumable(path, plan)
         done = int((status != st.PENDING).sum())
         say(f"resuming {path}: {done} of {status.size} members already finished, running {status.size - done}")
-    else:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        st.create(path, plan)
-        status = st.status(path)
     try:
         with open_client(scheduler, workers, client=client) as c:
+            if not existed:  # only once there is a cluster: a scheduler that does not answer leaves no store
+                path.parent.mkdir(parents=True, exist_ok=True)
+                st.create(path, plan)
+                status = st.status(path)
             link = _dashboard(c)
             if link:
                 say(f"dask dashboard: {link}")
