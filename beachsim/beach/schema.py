@@ -17,6 +17,7 @@ Eikonal abrasion speed is 1 mm per unit when ``abrasion.rate = 1``).
 from __future__ import annotations
 
 import math
+import warnings
 
 from typing import Any
 
@@ -26,7 +27,7 @@ from beachsim.beach.engine.tables import output_table_markdown, process_table_ma
 from beachsim.beach.population import check_population, population_keys
 from beachsim.beach.processes import PROCESSES
 from beachsim.config.accuracy import DEFAULT_LEVEL, LEVEL_NAMES, LEVELS, apply_level
-from beachsim.config.values import check_choice
+from beachsim.config.values import ConfigWarning, check_choice
 from beachsim.config.keys import ConfigError, Key, defaults, keys_table_markdown, validate_sections
 
 __all__ = ["ConfigError", "Key", "BASE_SCHEMA", "SCHEMA", "PROCESS_NAMES", "DIAGNOSTICS", "build_schema",
@@ -297,20 +298,23 @@ def _check_base(c: dict, source: str) -> None:
 
 
 def _check_snapshot_times(c: dict, source: str) -> None:
-    """Every snapshot time is written: within the run and each in a step of its own.
+    """Two snapshot times in one step are refused; a time after the run's end is a warning.
 
-    The driver writes a snapshot at the first step ``k`` with ``t <= k dt`` (``Driver._snapshots``);
-    a time after the last step, or two times in one step, would silently give fewer snapshots.
+    The driver writes a snapshot at the first step ``k`` with ``t <= k dt`` (``Driver._snapshots``):
+    two times in one step would silently give one snapshot (an error in the scene). A time after the
+    last step is not written by this run but by a longer one (``--set time.t_end=...`` shortens a scene
+    without editing its snapshot list; ``resume --set time.t_end`` extends a run): it is a warning.
     """
     dt, times = c["time"]["dt"], c["output"]["snapshot_times"]
     n_steps = max(1, math.ceil(c["time"]["t_end"] / dt - 1e-9))
     steps = {}
+    late = [t for t in times if math.ceil(t / dt - 1e-9) > n_steps]
+    if late:
+        warnings.warn(f"{source}: output.snapshot_times: {len(late)} time(s) after the run's end "
+                      f"(time.t_end = {c['time']['t_end']!r}), from {min(late)!r}: no snapshot is written for "
+                      "them", ConfigWarning, stacklevel=2)
     for t in sorted(times):
         k = max(0, math.ceil(t / dt - 1e-9))
-        if k > n_steps:
-            raise ConfigError(source, "output.snapshot_times", f"{t!r} is after the run's end (time.t_end = "
-                              f"{c['time']['t_end']!r}, {n_steps} steps of {dt!r}); allowed: times in "
-                              f"[0, {n_steps * dt!r}]")
         if k in steps:
             raise ConfigError(source, "output.snapshot_times", f"{steps[k]!r} and {t!r} fall in the same step "
                               f"(step {k} of time.dt = {dt!r}): one snapshot would be written; give each "

@@ -31,9 +31,12 @@ traceback. See ``docs/cli.md``.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
 import os
 import sys
 import traceback
+import warnings
 from pathlib import Path
 
 from beachsim import __version__
@@ -207,6 +210,66 @@ def _is_invalid_input(e: BaseException) -> bool:
                           ClusterError))
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """``warnings.showwarning`` of the command line: one line ``beachsim: warning: ...`` (no source line)."""
+    text = " ".join(str(message).split())
+    print(f"beachsim: warning: {text}" + ("" if issubclass(category, UserWarning) else f" ({category.__name__})"),
+          file=sys.stderr if file is None else file)
+
+
+class _OneLineLog(logging.Handler):
+    """Library log records (dask ``distributed``, ``tornado``, ``asyncio``) as one line each, warnings and up,
+    without their tracebacks (``--debug`` keeps the libraries' own logging)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            text = " ".join(record.getMessage().split())
+        except Exception:  # noqa: BLE001 - a malformed record must not break the command
+            text = str(record.msg)
+        print(f"beachsim: {record.levelname.lower()}: {record.name}: {text[:300]}", file=sys.stderr)
+
+
+#: the commands that run on dask
+DASK_COMMANDS = ("ensemble", "calibrate")
+#: the loggers of the libraries whose log lines (and tracebacks) would break the one-line rule
+LIBRARY_LOGGERS = ("distributed", "tornado", "asyncio")
+
+
+@contextlib.contextmanager
+def _one_line_output(debug: bool, dask: bool):
+    """Python warnings and library log records as one line each on stderr (unless ``--debug``), for the
+    duration of a command (``main`` also runs in-process, e.g. in tests: everything is put back).
+
+    ``dask``: the command runs on dask (``ensemble``, ``calibrate``); ``distributed`` sets its loggers'
+    handlers when imported, so it is imported first (0.4 s, not worth it for the other commands).
+    """
+    if debug:
+        yield
+        return
+    if dask:
+        import distributed  # noqa: F401
+
+    saved_show = warnings.showwarning
+    saved = {n: (lg.handlers[:], lg.propagate, lg.level) for n in LIBRARY_LOGGERS
+             for lg in [logging.getLogger(n)]}
+    warnings.showwarning = _show_warning
+    handler = _OneLineLog(level=logging.WARNING)
+    for name in LIBRARY_LOGGERS:
+        log = logging.getLogger(name)
+        log.handlers[:] = [handler]
+        log.propagate = False
+        # closing an embedded cluster logs connection resets and slow worker shutdowns: not the user's concern
+        log.setLevel(logging.ERROR if name == "distributed" else logging.WARNING)
+    try:
+        yield
+    finally:
+        warnings.showwarning = saved_show
+        for name, (handlers, propagate, level) in saved.items():
+            log = logging.getLogger(name)
+            log.handlers[:], log.propagate = handlers, propagate
+            log.setLevel(level)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``beachsim`` console script; returns the exit code."""
     parser = build_parser()
@@ -214,6 +277,11 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2
         return int(e.code or 0)
+    with _one_line_output(args.debug, args.command in DASK_COMMANDS):
+        return _run(args)
+
+
+def _run(args) -> int:
     try:
         return args.func(args)
     except BrokenPipeError:  # output piped into e.g. head: not an error worth a message

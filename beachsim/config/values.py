@@ -14,8 +14,12 @@ import sys
 
 import numpy as np
 
-__all__ = ["ValueCheckError", "range_text", "check_choice", "check_in_range", "check_number", "check_finite",
-           "check_positive", "check_ratios", "check_box", "check_zingg_point", "closest"]
+__all__ = ["ConfigWarning", "ValueCheckError", "range_text", "check_choice", "check_in_range", "check_number",
+           "check_finite", "check_positive", "check_ratios", "check_box", "check_zingg_point", "closest"]
+
+
+class ConfigWarning(UserWarning):
+    """A scene value that is accepted but will not do all it asks (the command line shows it as one line)."""
 
 
 class ValueCheckError(ValueError):

@@ -26,8 +26,15 @@ def test_a_population_that_samples_is_accepted():
     Beach(scene(TINY_BEACH, initial={"y1": 0.05, "y2": 0.1, "shape_sd": 0.2}))  # truncated, but most draws kept
 
 
+def test_snapshot_times_after_the_end_are_a_warning():
+    """Not an error: ``--set time.t_end=...`` shortens a scene without editing its snapshot list."""
+    from beachsim.config.values import ConfigWarning
+
+    with pytest.warns(ConfigWarning, match=r"output.snapshot_times: 1 time\(s\) after the run's end .* from 0.35"):
+        Beach(scene(TINY_BEACH, output={"snapshot_times": [0.0, 0.1, 0.35]}))
+
+
 @pytest.mark.parametrize("times, needle", [
-    ([0.0, 0.1, 0.35], "0.35 is after the run's end"),
     ([0.1, 0.1], "0.1 and 0.1 fall in the same step"),
     ([0.101, 0.104], "0.101 and 0.104 fall in the same step"),
 ])
