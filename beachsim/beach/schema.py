@@ -102,7 +102,8 @@ BASE_SCHEMA: dict[str, Any] = {
         "length_max": Key("float", 512.0, "mm", "upper edge of the last length bin (larger: last bin)",
                           lo=0.0, lo_open=True),
         "shape_bins": Key("int", 10, "1", "bins of y1 and of y2 on (0, 1]", lo=1, hi=200),
-        "snapshot_times": Key("float_list", [], "time unit", "times of per-pebble snapshots (off if empty)",
+        "snapshot_times": Key("float_list", [], "time unit", "times of per-pebble snapshots (off if empty); "
+                              "two in one step are refused, one after the run's end is a warning",
                               lo=0.0),
         "complevel": Key("int", 4, "1", "zlib compression level of the netCDF variables", lo=0, hi=9),
     },
