@@ -108,7 +108,8 @@ def check_sampling(p: dict, sec: str, n: float, sand_threshold: float, source: s
         shape = _shape_ok(a, b)
         big = shape & (a * ln / 2 >= sand_threshold)
     q = float(big.mean())
-    if n * (1.0 - q) ** _MAX_ROUNDS < 0.5:
+    # n capped: more pebbles than 1e12 are refused by their memory or volume, naming the count or rate
+    if min(n, 1e12) * (1.0 - q) ** _MAX_ROUNDS < 0.5:
         return
     by_shape = shape.mean() < 0.5
     key = f"{sec}.shape_sd" if by_shape and p["shape_distribution"] == "normal" else \

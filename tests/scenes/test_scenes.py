@@ -60,7 +60,7 @@ def test_malformed_toml_reports_file_and_line(tmp_path):
 def test_unreadable_and_unknown_scenes(tmp_path):
     with pytest.raises(ScenarioError, match="neither a file nor a shipped scene.*did you mean 'combined'"):
         sc.resolve_scene("combnied")
-    with pytest.raises(ScenarioError, match="cannot read"):
+    with pytest.raises(ScenarioError, match="is a directory; a scene file .* must be a regular file"):
         sc.read_toml(tmp_path)  # a directory
 
 
