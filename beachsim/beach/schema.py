@@ -311,7 +311,8 @@ def _check_snapshot_times(c: dict, source: str) -> None:
     steps = {}
     late = [t for t in times if math.ceil(t / dt - 1e-9) > n_steps]
     if late:
-        warnings.warn(f"{source}: output.snapshot_times: {len(late)} time(s) after the run's end "
+        # the message does not name the source: the cases of an ensemble warn once, not once each
+        warnings.warn(f"output.snapshot_times: {len(late)} time(s) after the run's end "
                       f"(time.t_end = {c['time']['t_end']!r}), from {min(late)!r}: no snapshot is written for "
                       "them", ConfigWarning, stacklevel=2)
     for t in sorted(times):

@@ -5,12 +5,14 @@ import importlib.machinery
 import os
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from beachsim.beach import Beach
 from beachsim.config.input_files import InputFileError, load_module_file
+from beachsim.config.values import ConfigWarning
 from beachsim.ensemble import store as st
 
 
@@ -167,7 +169,9 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
     seed = int(task.config["seed"])
     t0 = time.perf_counter()
     try:
-        beach = Beach(task.config, source=task.source, processes=_unpack(task.processes, dict))
+        with warnings.catch_warnings():  # the driver validated this config and showed its warnings once
+            warnings.simplefilter("ignore", ConfigWarning)
+            beach = Beach(task.config, source=task.source, processes=_unpack(task.processes, dict))
         ds = beach.run(hooks=_unpack(task.hooks, tuple))
         if ds.attrs.get("run_status") != "completed":
             raise RuntimeError(f"run ended with run_status = {ds.attrs.get('run_status')!r}")

@@ -10,7 +10,7 @@ def test_a_scene_warning_is_one_line(cli_run):
     code, out, err = cli_run("validate", "pure_transport", "--set", "time.t_end=0.05")
     lines = err.strip().splitlines()
     assert code == 0 and len(lines) == 1 and lines[0].startswith("beachsim: warning: ")
-    assert "output.snapshot_times" in lines[0] and "valid beach scene" in out
+    assert "output.snapshot_times: 7 time(s) after the run" in lines[0] and "valid beach scene" in out
 
 
 def test_warnings_and_library_logs_are_one_line_each(cli_run, monkeypatch):
