@@ -12,6 +12,7 @@ the scene's kind object (:mod:`beachsim.cli.kinds`).
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from beachsim.beach.engine.cf import encode_dataset
@@ -41,6 +42,36 @@ def write_dataset(ds, paths) -> None:
     encode_dataset(ds).to_netcdf(paths.partial)
     if not int(ds.attrs.get("interrupted", 0)):
         replace_target(paths)
+
+
+def check_writable(target: str | os.PathLike, option: str = "--out") -> None:
+    """InvalidInput unless the folder that will hold ``target`` can be written (its nearest existing ancestor:
+    the run creates the rest). A read-only folder or file system is found before the run, not at its end."""
+    d = Path(os.path.abspath(target)).parent
+    while not d.exists() and d != d.parent:
+        d = d.parent
+    if d.is_dir() and not os.access(d, os.W_OK | os.X_OK):
+        raise InvalidInput(f"{option} {str(target)!r}: the folder {str(d)!r} is not writable (permissions or a "
+                           "read-only file system); give an --out in a folder you can write")
+
+
+def write_failure(e: BaseException, paths) -> str | None:
+    """One line for an error writing a run's output files (a full disk, a file-size limit, a lost disk), naming
+    the file and the reason; None for other errors."""
+    import shutil
+
+    if isinstance(e, OSError) and e.errno is not None:
+        where = e.filename or f"the output files of {paths.target} in {paths.partial.parent}"
+        return f"cannot write {where}: {e.strerror or os.strerror(e.errno)} (errno {e.errno})"
+    if isinstance(e, RuntimeError) and ("NetCDF" in str(e) or "HDF" in str(e)):
+        try:
+            free = shutil.disk_usage(paths.partial.parent).free
+        except OSError:
+            free = None
+        full = ("; its file system is full" if free is not None and free < 2 ** 20 else
+                " (HDF5 gives no reason: a full disk, a file-size limit or a lost file system)")
+        return f"cannot write {paths.partial}: {' '.join(str(e).split())}{full}"
+    return None
 
 
 def open_checked(path: str) -> Path:

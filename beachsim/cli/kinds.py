@@ -15,7 +15,7 @@ from __future__ import annotations
 from beachsim.beach import Beach
 from beachsim.beach.engine.checkpoint import ResumeError
 from beachsim.beach.engine.output_files import OutputPathError
-from beachsim.cli.commands import InvalidInput, RunFailed, write_dataset
+from beachsim.cli.commands import InvalidInput, RunFailed, write_dataset, write_failure
 from beachsim.cli.progress import BeachProgress
 from beachsim.cli.summary import beach_run_lines, experiment_run_lines
 from beachsim.config.keys import ConfigError
@@ -32,10 +32,13 @@ def guarded(run, paths):
     except (InvalidInput, ScenarioError, ConfigError, OutputPathError, ResumeError, KeyboardInterrupt):
         raise
     except Exception as e:
+        msg = write_failure(e, paths) or e
         if paths.partial.is_file():
             kept = f"{paths.target} is untouched; " if paths.target.is_file() else ""
-            raise RunFailed(f"{e}; {kept}the output so far is in {paths.partial} (run_status failed); "
+            raise RunFailed(f"{msg}; {kept}the output so far is in {paths.partial} (run_status failed); "
                             f"'beachsim resume {paths.partial}' continues from the last checkpoint") from e
+        if msg is not e:
+            raise RunFailed(msg) from e
         raise
 
 

@@ -19,7 +19,7 @@ from beachsim.beach.engine.checkpoint import Checkpoint, ResumeError, read_attr
 from beachsim.beach.engine.output_files import OutputPaths, check_target
 from beachsim.beach.memory import available_memory, fmt_bytes
 from beachsim.cli import kinds  # noqa: F401 - registers the command line's complete scene kinds
-from beachsim.cli.commands import EXIT_ERROR, EXIT_OK, InvalidInput, open_checked
+from beachsim.cli.commands import EXIT_ERROR, EXIT_OK, InvalidInput, check_writable, open_checked
 from beachsim.cli.plugins import user_processes
 from beachsim.cli.progress import Progress, StopRequest
 from beachsim.cli.summary import run_summary, scene_summary
@@ -83,6 +83,7 @@ def cmd_run(args) -> int:
     sc = _load(args)  # validates: nothing is written before this succeeds
     out = Path(args.out) if args.out else sc.scene_kind.default_out(sc)
     paths = check_target(out, scene_path=sc.path, overwrite=args.overwrite)
+    check_writable(out)
     if args.plot:
         _check_title(sc)
     kw = _checkpoint_kw(args)
