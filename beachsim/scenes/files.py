@@ -137,13 +137,13 @@ def check_depth(value, where: str):
 def describe(path: str | os.PathLike) -> str:
     """The one-line description of a scene: its first comment line (without ``#``)."""
     try:
-        for line in Path(path).read_text(encoding="utf-8").splitlines():
+        for line in read_input_text(path, "scene", "scene file").splitlines():
             s = line.strip()
             if s.startswith("#"):
                 return s.lstrip("#").strip()
             if s:
                 break
-    except OSError:
+    except (OSError, ValueError):  # unreadable: read_toml reports it
         pass
     return ""
 
@@ -151,8 +151,8 @@ def describe(path: str | os.PathLike) -> str:
 def key_line(path: str | os.PathLike, dotted: str) -> int | None:
     """Line number where ``dotted`` (``section.key``) is set in a simple TOML file, if found."""
     try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
-    except OSError:
+        lines = read_input_text(path, "scene", "scene file").splitlines()
+    except (OSError, ValueError):
         return None
     parts = dotted.split(".")
     table: list[str] = []
