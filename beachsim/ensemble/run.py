@@ -10,6 +10,7 @@ finished members (``resume=``).
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import xarray as xr
 
+from beachsim.beach.engine.output_files import OutputPaths, lock_target
 from beachsim.ensemble import store as st
 from beachsim.ensemble.cluster import open_client
 from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member
@@ -33,23 +35,11 @@ from beachsim.scenes import Scene, load_scene
 RETRIES = 2
 
 
-def _dashboard(client) -> str | None:
-    try:
-        info = client.scheduler_info()
-    except Exception:  # noqa: BLE001 - a dashboard address is a convenience
-        return None
-    return client.dashboard_link if "dashboard" in info.get("services", {}) else None
-
-
-def _work_store(out: Path) -> Path:
-    """Where the zarr store is written: ``out`` itself, or next to a ``.nc`` output (converted at the end)."""
-    return out.with_name(out.name + ".part.zarr") if out.suffix == ".nc" else out
-
-
 def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[str] = (), client=None,
         out: str | os.PathLike | None = None, scheduler: str | None = None, workers: int | None = None,
         processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
-        log: Callable[[str], None] | None = None, resume: bool = True) -> xr.Dataset:
+        log: Callable[[str], None] | None = None, resume: bool = True, dashboard: bool = False,
+        overwrite: bool = False) -> xr.Dataset:
     """Run an ensemble (members x swept cases) and return the combined dataset.
 
     Parameters
@@ -71,7 +61,9 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         ``X.zarr`` (a directory): the store, kept. ``X.nc``: a store
         ``X.nc.part.zarr`` converted to netCDF at the end and removed.
         None: a temporary store, loaded into memory and removed. The store
-        must be on a file system every worker can write.
+        must be on a file system every worker can write. Links, devices and
+        an existing file that is not an ensemble output are refused
+        (:func:`beachsim.ensemble.store.check_out`).
     processes : dict, optional
         User process classes (name -> class), importable on the workers.
     hooks : sequence
@@ -83,6 +75,12 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
     resume : bool
         An existing store of the same ensemble is resumed: only its pending
         members run (default). False: an existing ``out`` is an error.
+    dashboard : bool
+        Start the embedded cluster's dashboard (on 127.0.0.1) and ``log`` its
+        address; default none (:func:`beachsim.ensemble.open_client`).
+    overwrite : bool
+        Replace an existing ``X.nc`` that is not an ensemble output (when the
+        ensemble completes).
 
     Returns
     -------
@@ -97,55 +95,59 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         Invalid scene, override, sweep or member count (nothing runs).
     beachsim.ensemble.store.StoreMismatch
         ``out`` exists and holds another ensemble (or ``resume`` is False).
+    beachsim.beach.OutputPathError
+        ``out`` (or its work store) is a link or not a regular file
+        (directory), or an existing file that is not an ensemble output.
     """
     plan = plan_ensemble(scene, members=members, sweep=sweep, overrides=overrides, processes=processes)
     say = log or (lambda s: None)
-    tmp = None
+    tmp = paths = None
     if out is None:
         tmp = tempfile.mkdtemp(prefix="beachsim_ensemble_")
         target = None
         path = Path(tmp) / "ensemble.zarr"
     else:
-        target = Path(out).resolve()
-        path = _work_store(target)
-    existed = path.exists()
-    if existed:
-        if not resume:
-            raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
-        status = st.check_resumable(path, plan)
-        done = int((status != st.PENDING).sum())
-        say(f"resuming {path}: {done} of {status.size} members already finished, running {status.size - done}")
-    try:
-        with open_client(scheduler, workers, client=client) as c:
-            if not existed:  # only once there is a cluster: a scheduler that does not answer leaves no store
-                path.parent.mkdir(parents=True, exist_ok=True)
-                st.create(path, plan)
-                status = st.status(path)
-            link = _dashboard(c)
-            if link:
-                say(f"dask dashboard: {link}")
-            times = st.output_times(plan.configs[0])
-            todo = [(i, k) for i in range(len(plan.cases)) for k in range(plan.members) if status[i, k] == st.PENDING]
-            packed = (pack_processes(dict(processes if processes is not None else plan.scene.processes)),
-                      pack_processes(tuple(hooks)))
-            tasks = [_task(plan, i, k, *packed) for i, k in todo]
-            _submit_and_wait(c, tasks, plan.members * len(plan.cases), plan.members * len(plan.cases) - len(todo),
-                             progress, store=str(path), times=times)
-        counts = st.finish(path)
-        if target is not None and target.suffix == ".nc":
-            if counts["pending"] == 0:
-                st.to_netcdf(path, target)
-                st.remove(path)
-                ds = xr.load_dataset(target)
-            else:
+        target = Path(os.path.abspath(out))  # not resolved: a link is refused, not followed
+        paths = st.check_out(target, overwrite=overwrite)
+        path = st.work_store(target)
+    # one writer per target (its lock beside it), as for a single run: a second ensemble to it exits at once
+    with lock_target(OutputPaths(target)) if target is not None else contextlib.nullcontext():
+        existed = path.exists()
+        if existed:
+            if not resume:
+                raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
+            status = st.check_resumable(path, plan)
+            done = int((status != st.PENDING).sum())
+            say(f"resuming {path}: {done} of {status.size} members already finished, running {status.size - done}")
+        try:
+            with open_client(scheduler, workers, client=client, dashboard=dashboard, log=say) as c:
+                if not existed:  # only once there is a cluster: a scheduler that does not answer leaves no store
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    st.create(path, plan)
+                    status = st.status(path)
+                times = st.output_times(plan.configs[0])
+                todo = [(i, k) for i in range(len(plan.cases)) for k in range(plan.members)
+                        if status[i, k] == st.PENDING]
+                packed = (pack_processes(dict(processes if processes is not None else plan.scene.processes)),
+                          pack_processes(tuple(hooks)))
+                tasks = [_task(plan, i, k, *packed) for i, k in todo]
+                total = plan.members * len(plan.cases)
+                _submit_and_wait(c, tasks, total, total - len(todo), progress, store=str(path), times=times)
+            counts = st.finish(path)
+            if paths is not None:
+                if counts["pending"] == 0:
+                    st.to_netcdf(path, paths)
+                    st.remove(path)
+                    ds = xr.load_dataset(target)
+                else:
+                    ds = st.open_store(path).load()
+            elif target is None:
                 ds = st.open_store(path).load()
-        elif target is None:
-            ds = st.open_store(path).load()
-        else:
-            ds = st.open_store(path)
-    finally:
-        if tmp is not None:
-            st.remove(tmp)
+            else:
+                ds = st.open_store(path)
+        finally:
+            if tmp is not None:
+                st.remove(tmp)
     return ds
 
 
@@ -197,7 +199,8 @@ def _lost(task: MemberTask, err: BaseException, store: str | None) -> MemberResu
 def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None, scheduler: str | None = None,
              workers: int | None = None, reduce: Callable | None = None, final_pebbles: bool = False,
              processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
-             name: str | None = None, resume: str | os.PathLike | None = None) -> list[MemberResult]:
+             name: str | None = None, resume: str | os.PathLike | None = None, dashboard: bool = False,
+             log: Callable[[str], None] | None = None) -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -235,6 +238,8 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         again: its stored result is returned (bit for bit the same), and
         ``progress`` starts at the number found. Failed members are run
         again. Only resume a directory you wrote (pickles execute code when loaded).
+    dashboard, log
+        As for :func:`run`.
 
     Returns
     -------
@@ -286,7 +291,7 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
             _write_kept(paths[todo[i]], result)
 
     if todo:
-        with open_client(scheduler, workers, client=client) as c:
+        with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c:
             got = _submit_and_wait(c, [tasks[n] for n in todo], len(tasks), len(tasks) - len(todo), progress,
                                    on_result=keep, reduce=reduce, final_pebbles=final_pebbles)
         for n, r in zip(todo, got):

@@ -16,7 +16,14 @@ first step at or after each requested time.
 The driver checks a stop request between steps (a callable returning True,
 or an object with ``is_set()`` such as ``threading.Event``, or
 :meth:`Driver.request_stop`); the run then ends with ``run_status =
-"interrupted"``, the output holding every completed output time. Physics
+"interrupted"``, the output holding every completed output time. A process
+whose step may run long (abrasion) also asks between its kernel calls
+(``Context.stop_requested``) and abandons the step
+(:class:`beachsim.beach.engine.budget.StepInterrupted`, an abort: no checkpoint
+of the half-done step). An output record holding NaN or infinity where its
+variable may not (``can_be_nan``) ends the run with an error naming the
+variable and the time (:meth:`beachsim.beach.engine.diagnostics.Diagnostics.record`):
+the partial file records ``run_status = "failed: ..."``. Physics
 never writes files: the driver hands plain-array records to a writer.
 
 Hooks
@@ -95,6 +102,17 @@ class Driver:
         self.next_snap = 0  # snapshot times done (a checkpoint records it)
 
     @staticmethod
+    def records_through(step: int, every: int, n_steps: int) -> int:
+        """Output records a run has written once step ``step`` is done (0: the t = 0 record only).
+
+        Records are written at step 0, every ``every`` steps and at the last
+        step ``n_steps``; the one rule that a resumed run's copy of the earlier
+        records and the driver's own writes both follow, so a resumed file holds
+        exactly the records of a run without interruption.
+        """
+        return 1 + step // every + (1 if step == n_steps and step % every else 0)
+
+    @staticmethod
     def steps_of(cfg) -> int:
         """Steps of a validated scene: ``t_end / dt`` rounded up."""
         tm = cfg["time"]
@@ -124,7 +142,7 @@ class Driver:
         t = k * self.dt
         if not self.abrasion_ops:  # no abrasion step drops pebbles that left: compact here
             self.state.n = compact(self.state.F, self.state.slot, self.state.status, self.state.cell, self.state.n)
-        record = self.diagnostics.record(self.state)
+        record = self.diagnostics.record(self.state, t)  # refuses a NaN where the output may hold none
         self.writer.write(t, record)
         for h in self._hooks["at_output"]:
             h(self, k, t, record)
@@ -148,7 +166,8 @@ class Driver:
             Polled between steps (module docstring).
         start, next_snap : int
             Resume after step ``start`` (the state already holds it, the
-            writer its records) with ``next_snap`` snapshot times done; 0 is a
+            writer the :meth:`records_through` ``start`` records) with
+            ``next_snap`` snapshot times done; 0 with an empty writer is a
             fresh run (the t = 0 record is written).
         checkpoint : beachsim.beach.engine.checkpoint.Checkpointer, optional
             Called after every step (``after_step(driver, k, output)``) and
@@ -162,11 +181,18 @@ class Driver:
         numba.set_parallel_chunksize(1)
         status = "interrupted"
         started = datetime.datetime.now(datetime.timezone.utc)
+        # a process whose step may run long asks between its kernel calls (beachsim.beach.engine.budget)
+        contexts = {id(c): c for c in (getattr(p, "ctx", None) for p in self.processes.values()) if c is not None}
+        for c in contexts.values():
+            c.stop_poll = lambda: self._stop_flag or _stop_requested(stop)
         self.steps_done = start
         try:
-            if start == 0:
+            held, due = self.writer.n_time, self.records_through(start, self.every, self.n_steps)
+            if held == 0 and start == 0:  # a fresh run (a resume stopped at step 0 holds its t = 0 record)
                 self._output(0)
-                next_snap = self._snapshots(0, 0)
+            elif held != due:
+                raise RuntimeError(f"the writer holds {held} output records; after step {start} a run holds {due}")
+            next_snap = self._snapshots(0, next_snap)  # at most once: a resumed run has done its snapshot at 0
             self.next_snap = next_snap
             dt = self.dt
             for k in range(start + 1, self.n_steps + 1):
@@ -202,6 +228,8 @@ class Driver:
             status = f"failed: {err}"
             raise
         finally:
+            for c in contexts.values():
+                c.stop_poll = None
             numba.set_num_threads(old[0])
             numba.set_parallel_chunksize(old[1])
             elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
