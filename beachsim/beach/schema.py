@@ -16,6 +16,9 @@ Eikonal abrasion speed is 1 mm per unit when ``abrasion.rate = 1``).
 """
 from __future__ import annotations
 
+import math
+import warnings
+
 from typing import Any
 
 from beachsim.beach.engine.diagnostics import diagnostic_names
@@ -24,7 +27,7 @@ from beachsim.beach.engine.tables import output_table_markdown, process_table_ma
 from beachsim.beach.population import check_population, population_keys
 from beachsim.beach.processes import PROCESSES
 from beachsim.config.accuracy import DEFAULT_LEVEL, LEVEL_NAMES, LEVELS, apply_level
-from beachsim.config.values import check_choice
+from beachsim.config.values import ConfigWarning, check_choice
 from beachsim.config.keys import ConfigError, Key, defaults, keys_table_markdown, validate_sections
 
 __all__ = ["ConfigError", "Key", "BASE_SCHEMA", "SCHEMA", "PROCESS_NAMES", "DIAGNOSTICS", "build_schema",
@@ -99,7 +102,8 @@ BASE_SCHEMA: dict[str, Any] = {
         "length_max": Key("float", 512.0, "mm", "upper edge of the last length bin (larger: last bin)",
                           lo=0.0, lo_open=True),
         "shape_bins": Key("int", 10, "1", "bins of y1 and of y2 on (0, 1]", lo=1, hi=200),
-        "snapshot_times": Key("float_list", [], "time unit", "times of per-pebble snapshots (off if empty)",
+        "snapshot_times": Key("float_list", [], "time unit", "times of per-pebble snapshots (off if empty); "
+                              "two in one step are refused, one after the run's end is a warning",
                               lo=0.0),
         "complevel": Key("int", 4, "1", "zlib compression level of the netCDF variables", lo=0, hi=9),
     },
@@ -291,6 +295,33 @@ def _check_base(c: dict, source: str) -> None:
     dt = c["time"]["dt"]
     if c["time"]["t_end"] < dt:
         raise ConfigError(source, "time.t_end", f"must be >= time.dt = {dt!r}; got {c['time']['t_end']!r}")
+    _check_snapshot_times(c, source)
+
+
+def _check_snapshot_times(c: dict, source: str) -> None:
+    """Two snapshot times in one step are refused; a time after the run's end is a warning.
+
+    The driver writes a snapshot at the first step ``k`` with ``t <= k dt`` (``Driver._snapshots``):
+    two times in one step would silently give one snapshot (an error in the scene). A time after the
+    last step is not written by this run but by a longer one (``--set time.t_end=...`` shortens a scene
+    without editing its snapshot list; ``resume --set time.t_end`` extends a run): it is a warning.
+    """
+    dt, times = c["time"]["dt"], c["output"]["snapshot_times"]
+    n_steps = max(1, math.ceil(c["time"]["t_end"] / dt - 1e-9))
+    steps = {}
+    late = [t for t in times if math.ceil(t / dt - 1e-9) > n_steps]
+    if late:
+        # the message does not name the source: the cases of an ensemble warn once, not once each
+        warnings.warn(f"output.snapshot_times: {len(late)} time(s) after the run's end "
+                      f"(time.t_end = {c['time']['t_end']!r}), from {min(late)!r}: no snapshot is written for "
+                      "them", ConfigWarning, stacklevel=2)
+    for t in sorted(times):
+        k = max(0, math.ceil(t / dt - 1e-9))
+        if k in steps:
+            raise ConfigError(source, "output.snapshot_times", f"{steps[k]!r} and {t!r} fall in the same step "
+                              f"(step {k} of time.dt = {dt!r}): one snapshot would be written; give each "
+                              "time once, each in a step of its own")
+        steps[k] = t
 
 
 def _check_geolocation(d: dict, source: str) -> None:

@@ -2,15 +2,17 @@
 from __future__ import annotations
 
 import importlib.machinery
-import importlib.util
 import os
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from beachsim.beach import Beach
+from beachsim.config.input_files import InputFileError, load_module_file
+from beachsim.config.values import ConfigWarning
 from beachsim.ensemble import store as st
 
 
@@ -58,13 +60,13 @@ class FileClass:
     name: str
 
     def load(self) -> type:
-        mod = sys.modules.get(self.module)
-        if mod is None:
-            spec = importlib.util.spec_from_file_location(self.module, self.path)
-            mod = importlib.util.module_from_spec(spec)
-            sys.modules[self.module] = mod
-            spec.loader.exec_module(mod)
-        return getattr(mod, self.name)
+        """The class, its file loaded as on the command line (any failure, ``sys.exit()`` included, is an
+        ``InputFileError`` naming the file: the member fails with it, the worker goes on)."""
+        mod = load_module_file(self.path, self.module)
+        cls = getattr(mod, self.name, None)
+        if cls is None:
+            raise InputFileError(f"{self.path}: has no {self.name!r} (on this worker)")
+        return cls
 
 
 def _portable(cls):
@@ -167,7 +169,9 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
     seed = int(task.config["seed"])
     t0 = time.perf_counter()
     try:
-        beach = Beach(task.config, source=task.source, processes=_unpack(task.processes, dict))
+        with warnings.catch_warnings():  # the driver validated this config and showed its warnings once
+            warnings.simplefilter("ignore", ConfigWarning)
+            beach = Beach(task.config, source=task.source, processes=_unpack(task.processes, dict))
         ds = beach.run(hooks=_unpack(task.hooks, tuple))
         if ds.attrs.get("run_status") != "completed":
             raise RuntimeError(f"run ended with run_status = {ds.attrs.get('run_status')!r}")
@@ -178,7 +182,8 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
         else:
             value = reduce(ds, beach.pebbles()) if final_pebbles else reduce(ds)
         seconds = time.perf_counter() - t0
-    except Exception as e:  # noqa: BLE001 - a failed member is data, not a crash of the ensemble
+    except (Exception, SystemExit) as e:  # noqa: BLE001 - a failed member is data, not a crash of the ensemble
+        # (SystemExit too: user code calling sys.exit() must fail its member, not end the worker's task)
         msg = f"{type(e).__name__}: {' '.join(str(e).split())}"
         seconds = time.perf_counter() - t0
         if store is not None:

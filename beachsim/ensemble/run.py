@@ -112,18 +112,19 @@ def run(scene, *, members: int | None = None, sweep=None, overrides: Iterable[st
         path = st.work_store(target)
     # one writer per target (its lock beside it), as for a single run: a second ensemble to it exits at once
     with lock_target(OutputPaths(target)) if target is not None else contextlib.nullcontext():
-        if path.exists():
+        existed = path.exists()
+        if existed:
             if not resume:
                 raise st.StoreMismatch(f"{path}: exists; remove it, choose another --out, or resume it")
             status = st.check_resumable(path, plan)
             done = int((status != st.PENDING).sum())
             say(f"resuming {path}: {done} of {status.size} members already finished, running {status.size - done}")
-        else:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            st.create(path, plan)
-            status = st.status(path)
         try:
             with open_client(scheduler, workers, client=client, dashboard=dashboard, log=say) as c:
+                if not existed:  # only once there is a cluster: a scheduler that does not answer leaves no store
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    st.create(path, plan)
+                    status = st.status(path)
                 times = st.output_times(plan.configs[0])
                 todo = [(i, k) for i in range(len(plan.cases)) for k in range(plan.members)
                         if status[i, k] == st.PENDING]
