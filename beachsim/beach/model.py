@@ -23,7 +23,8 @@ from beachsim.beach.engine.output_files import OutputPaths, check_target, lock_t
 from beachsim.beach.engine.writer import MemoryWriter, NetCDFWriter, RecordsDamaged
 from beachsim.beach.memory import check_disk, check_resources
 from beachsim.beach.population import add_population
-from beachsim.beach.schema import validate_config
+from beachsim.beach.schema import build_schema, validate_config
+from beachsim.config.input_files import input_files
 from beachsim.config.keys import ConfigError
 
 REFERENCES = PAPER_REFERENCE
@@ -83,6 +84,10 @@ class Beach:
         """
         return cls(json.loads(ds.attrs["config_json"]), source=ds.attrs.get("title", "<dataset>"),
                    processes=processes)
+
+    def input_files(self) -> list:
+        """The files the scene reads (absolute paths): a run never writes over one of them."""
+        return input_files(self.config, build_schema(self.classes))
 
     def request_stop(self) -> None:
         """Stop the running (or next) run after its current step; safe from a signal handler."""
@@ -215,9 +220,10 @@ class Beach:
                                   bool(cfg["output"]["snapshot_times"]), diag.snapshots)
             self._drive(procs, state, diag, writer, hooks, stop)
             return writer.dataset()
-        paths = check_target(out, overwrite=overwrite)
+        reads = self.input_files()
+        paths = check_target(out, overwrite=overwrite, inputs=reads)
         with lock_target(paths):  # one run per target: a second exits at once, before touching any file
-            paths = check_target(out, overwrite=overwrite)  # as found once the lock is held
+            paths = check_target(out, overwrite=overwrite, inputs=reads)  # as found once the lock is held
             check_disk(cfg, paths.target.parent, processes=self.classes)  # partial file, journal, checkpoint
             paths.target.parent.mkdir(parents=True, exist_ok=True)
             paths.checkpoint.unlink(missing_ok=True)  # an earlier run's: this run starts the partial file again
@@ -309,7 +315,7 @@ class Beach:
         """
         cfg = self.config
         paths = OutputPaths.of(out)
-        check_target(paths.target)
+        check_target(paths.target, inputs=self.input_files())
         check_resources(cfg, self.source, processes=self.classes)
         # a resume writes a new partial file and journal beside the old ones before it renames them
         check_disk(cfg, paths.target.parent, processes=self.classes)

@@ -144,3 +144,16 @@ def test_empty_out_and_an_input_as_out_are_refused(tmp_path):
     with pytest.raises(OutputPathError, match="its file .*y.partial.nc' is an input file of the scene"):
         check_target(tmp_path / "y.nc", inputs=[part], overwrite=True)
     assert data.read_text() == part.read_text() == "t,h\n0,1\n"
+
+
+@pytest.mark.parametrize("as_out", ["input", "partial"])
+def test_a_run_never_writes_over_a_file_its_scene_reads(tmp_path, as_out):
+    """``--out`` equal to ``initial.from_csv`` (or with the input as its partial file), ``--overwrite`` or not."""
+    csv = tmp_path / ("field.csv" if as_out == "input" else "field.partial.csv")
+    csv.write_text("long_mm,intermediate_mm,short_mm,x_m\n60,40,20,2.5\n30,24,12,4.5\n")
+    before = csv.read_bytes()
+    cfg = scene(CFG, processes=["transport"], initial={"count": 50, "from_csv": str(csv)})
+    out = csv if as_out == "input" else tmp_path / "field.csv"
+    with pytest.raises(OutputPathError, match="is an input file of the scene"):
+        Beach(cfg).run(out, overwrite=True)
+    assert csv.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == [csv.name]
