@@ -222,9 +222,9 @@ class Beach:
             return writer.dataset()
         reads = self.input_files()
         paths = check_target(out, overwrite=overwrite, inputs=reads)
+        check_disk(cfg, paths.target.parent, processes=self.classes)  # partial file, journal, checkpoint
         with lock_target(paths):  # one run per target: a second exits at once, before touching any file
             paths = check_target(out, overwrite=overwrite, inputs=reads)  # as found once the lock is held
-            check_disk(cfg, paths.target.parent, processes=self.classes)  # partial file, journal, checkpoint
             paths.target.parent.mkdir(parents=True, exist_ok=True)
             paths.checkpoint.unlink(missing_ok=True)  # an earlier run's: this run starts the partial file again
             paths.journal.unlink(missing_ok=True)
