@@ -50,13 +50,11 @@ def _bare(overrides, seeds) -> float:
 
 
 def _on_cluster(workers: int, overrides, members, tmp: Path) -> dict:
-    from distributed import Client, LocalCluster
-
     from beachsim import ensemble
+    from beachsim.ensemble.cluster import open_client
 
     t0 = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0") as cl, \
-            Client(cl) as c:
+    with open_client(workers=workers) as c:  # the embedded cluster users get (loopback, TLS, no dashboard)
         t_start = time.perf_counter() - t0
         t0 = time.perf_counter()
         # warm-up: one member per worker (imports, numba cache), not timed with the ensemble
