@@ -84,7 +84,7 @@ def test_huge_supply_rate_names_the_rate(cli_run, tiny):
 def test_many_cells_and_bins_names_the_keys_estimate_and_available_memory(cli_run, tiny):
     err = _invalid(cli_run, "validate", tiny, "--set", "domain.n_cells=1000000", "--set", "output.shape_bins=200")
     assert "domain.n_cells" in err and "output.shape_bins=200" in err
-    assert re.search(r"needs about [\d.]+ GiB .* but [\d.]+ \w+ are available", err)
+    assert re.search(r"needs about [\d.]+ [GT]iB .* but [\d.]+ \w+ are available", err)
 
 
 def test_set_table_merges_into_the_section(tiny):
