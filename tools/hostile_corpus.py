@@ -28,10 +28,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--area", action="append", choices=runner.AREAS)
     ap.add_argument("--match", default="")
+    ap.add_argument("--exclude", action="append", default=[], help="leave out cases whose AREA/ID contains this")
     ap.add_argument("--json")
     ap.add_argument("--keep", action="store_true", help="keep the cases' directories (printed)")
     args = ap.parse_args(argv)
-    cases = [c for c in runner.load_cases(tuple(args.area or runner.AREAS)) if args.match in c.name]
+    cases = [c for c in runner.load_cases(tuple(args.area or runner.AREAS)) if args.match in c.name
+             and not any(x in c.name for x in args.exclude)]
     base = Path(tempfile.mkdtemp(prefix="hostile_corpus_"))
     results, t0 = [], time.monotonic()
     try:

@@ -411,10 +411,11 @@ def tamper(op: dict, tmp: Path) -> None:
     do = op["do"]
     if do == "truncate":
         data = p.read_bytes()
-        p.write_bytes(data[: int(op["size"])])
+        keep = int(op["size"]) if "size" in op else int(len(data) * float(op["fraction"]))
+        p.write_bytes(data[:keep])
     elif do == "flip":
         data = bytearray(p.read_bytes())
-        off = int(op["offset"])
+        off = int(op["offset"]) if "offset" in op else int(len(data) * float(op["fraction"]))
         for o in range(off, off + int(op.get("count", 1))):
             data[o] ^= 0xFF
         p.write_bytes(bytes(data))
@@ -441,7 +442,24 @@ def tamper(op: dict, tmp: Path) -> None:
             np.savez(f, **arrays)
         os.replace(tmpf, p)
     elif do == "write":
-        p.write_text(op["text"])
+        p.write_text(_subst(op["text"], tmp))
+    elif do == "pickle_npz":
+        with open(p, "wb") as f:
+            np.savez(f, meta=np.array([{"step": 1}], dtype=object))
+    elif do == "mkdir":
+        p.unlink()
+        p.mkdir()
+    elif do == "symlink":
+        p.unlink()
+        p.symlink_to(_subst(op["target"], tmp))
+    elif do == "nc_attr":
+        import netCDF4
+        with netCDF4.Dataset(p, "a") as ds:
+            if op.get("var"):
+                v = ds[op["var"]]
+                v[:] = eval(op["value"], {"np": np, "old": v[:]})  # noqa: S307 - corpus data
+            else:
+                ds.setncattr(op["attr"], op["value"])
     elif do == "delete":
         p.unlink()
     else:
@@ -673,6 +691,11 @@ def check(expect: dict, o: Outcome, tmp: Path, before: dict, hashes: dict) -> st
         return "echoed the secret file's content"
     if o.code is None:
         return f"timed out after {o.wall:.0f} s"
+    if o.signaled and expect.get("killed"):  # a SIGKILL the step itself sent: only the files are checked
+        for p in expect.get("exists", []):
+            if not os.path.lexists(tmp / p):
+                return f"{p} missing"
+        return ""
     if o.signaled:
         return f"killed by signal {o.signaled}"
     if o.code not in codes:
@@ -706,7 +729,9 @@ def check(expect: dict, o: Outcome, tmp: Path, before: dict, hashes: dict) -> st
     for p in expect.get("unchanged", []):
         if _digest(tmp / p) != hashes.get(p):
             return f"{p} changed"
-    if o.code == 0 and "finite" in expect:
+    if o.code != 0:
+        return ""
+    if "finite" in expect:
         why = _finite(tmp / expect["finite"])
         if why:
             return why
