@@ -331,7 +331,7 @@ def _subst(s, tmp: Path):
     if not isinstance(s, str):
         return s
     return (s.replace("{tmp}", str(tmp)).replace("{scene}", str(tmp / "scene.toml"))
-            .replace("{secret}", str(tmp / "secret.txt")).replace("{repo}", str(REPO)))
+            .replace("{secret}", str(tmp / "secret.txt")).replace("{repo}", str(REPO)).replace("{tmpname}", tmp.name))
 
 
 def make_files(case: Case, tmp: Path) -> None:
