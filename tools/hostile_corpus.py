@@ -34,6 +34,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     cases = [c for c in runner.load_cases(tuple(args.area or runner.AREAS)) if args.match in c.name
              and not any(x in c.name for x in args.exclude)]
+    skipped = [c for c in cases if c.skip]
+    cases = [c for c in cases if not c.skip]
     base = Path(tempfile.mkdtemp(prefix="hostile_corpus_"))
     results, t0 = [], time.monotonic()
     try:
@@ -71,6 +73,8 @@ def main(argv=None) -> int:
         print(f"  {r.case.name}: {r.reason}; exit {r.code()}: {r.last_line()[:200]!r}\n      [{tag}]")
         if not r.case.xfail:
             bad += 1
+    for c in skipped:
+        print(f"  skipped {c.name}: {c.skip}")
     stale = [r for r in results if r.ok and r.case.xfail]
     if stale:
         print("\nhandled although marked xfail (drop the xfail):")

@@ -23,6 +23,8 @@ def _params(cases):
     out = []
     for c in cases:
         marks = [] if c.fast else [pytest.mark.slow]
+        if c.skip:
+            marks.append(pytest.mark.skip(reason=c.skip))
         if c.xfail:
             marks.append(pytest.mark.xfail(strict=not c.data.get("flaky", False), reason=c.xfail))
         out.append(pytest.param(c, id=c.name, marks=marks))

@@ -44,6 +44,8 @@ lists that :func:`matrix_cases` crosses with every key of the beach schema
 ``xfail``
     "finding N: why" (a known defect of issue 26; strict: a case that starts
     passing must lose its xfail) or "new: why" (a defect the corpus found).
+``skip_if_root``
+    why the case means nothing as root (e.g. a read-only folder): skipped then.
 ``fast``
     true: part of the unmarked quick subset of ``tests/cli/test_corpus.py``.
 """
@@ -93,6 +95,13 @@ class Case:
     @property
     def xfail(self) -> str | None:
         return self.data.get("xfail")
+
+    @property
+    def skip(self) -> str | None:
+        """Why the case cannot be tried here (``skip_if_root`` when running as root), else None."""
+        if self.data.get("skip_if_root") and os.geteuid() == 0:
+            return f"skipped as root: {self.data['skip_if_root']}"
+        return None
 
     @property
     def fast(self) -> bool:
@@ -525,6 +534,12 @@ def _fork_run(step: dict, tmp: Path, timeout: float):
     return pid, so, se
 
 
+def _default_signals() -> None:
+    """In a new program: SIGINT and SIGTERM as a terminal gives them (a background shell job ignores SIGINT)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _exec_run(step: dict, tmp: Path):
     so, se = tmp.parent / f".{tmp.name}.out", tmp.parent / f".{tmp.name}.err"
     env = dict(os.environ, PYTHONPATH=str(REPO), PYTHONDONTWRITEBYTECODE="1")
@@ -535,7 +550,8 @@ def _exec_run(step: dict, tmp: Path):
     else:
         cmd = [sys.executable, "-m", "beachsim", *[_subst(a, tmp) for a in step["argv"]]]
     proc = subprocess.Popen(cmd, cwd=tmp, env=env, stdin=subprocess.DEVNULL, stdout=open(so, "wb"),
-                            stderr=open(se, "wb"), start_new_session=True)
+                            stderr=open(se, "wb"), start_new_session=True,
+                            preexec_fn=_default_signals)
     return proc, so, se
 
 
@@ -680,7 +696,8 @@ def _zygote_main() -> None:
 
 # ------------------------------------------------------------------ checking an outcome
 def is_warning(line: str) -> bool:
-    return line.startswith("beachsim: warning")
+    """A notice the CLI may print beside its one error line (a warning, or a stop request's acknowledgement)."""
+    return line.startswith("beachsim: warning") or bool(re.match(r"beachsim: SIG[A-Z]+ received", line))
 
 
 def check(expect: dict, o: Outcome, tmp: Path, before: dict, hashes: dict) -> str:
