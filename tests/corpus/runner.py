@@ -204,7 +204,10 @@ def matrix_cases() -> list[Case]:
                 for ck, cv in m.get("context", {}).get(dotted, {}).items():
                     sets.setdefault(ck, cv)
                 cid = f"matrix-{form}-{dotted}-{label}"
-                d = {"id": cid, "expect": {"code": spec.get("code", 2), "names": [dotted]}}
+                # a value wrong whatever the range must be refused naming its key; one whose fate depends
+                # on the key's range may also be refused by a relation with another key of its section
+                name = dotted if spec.get("code", 2) == 2 else (dotted.split(".")[0] + "." if "." in dotted else dotted)
+                d = {"id": cid, "expect": {"code": spec.get("code", 2), "names": [name]}}
                 if form == "file":
                     sets[dotted] = raw
                     d["argv"] = ["validate", "{scene}"]
@@ -213,13 +216,12 @@ def matrix_cases() -> list[Case]:
                 d["scene"] = {"base": "tiny", "set": sets}
                 if dotted.startswith("forcing."):
                     d["files"] = [{"path": "waves.csv", "text": "time,hs\n0,1.0\n100,2.0\n1000,1.5\n"}]
-                if spec.get("code") == [0, 2]:
-                    d["expect"]["names_if_2"] = True
-                why = xfails.get(f"{form}:{dotted}:{label}") or xfails.get(f"*:{dotted}:{label}") \
-                    or xfails.get(f"{form}:*:{label}") or xfails.get(f"*:*:{label}") \
-                    or xfails.get(f"{form}:{dotted}:*") or xfails.get(f"*:{dotted}:*")
-                if why:
-                    d["xfail"] = why
+                for pat in (f"{form}:{dotted}:{label}", f"*:{dotted}:{label}", f"{form}:*:{label}", f"*:*:{label}",
+                            f"{form}:{dotted}:*", f"*:{dotted}:*"):
+                    if pat in xfails:  # the most specific pattern decides; "none": no xfail
+                        if xfails[pat] != "none":
+                            d["xfail"] = xfails[pat]
+                        break
                 if spec.get("fast") and dotted in m.get("fast_keys", []) and form == "file":
                     d["fast"] = True
                 cases.append(Case("bad_inputs", cid, d))
