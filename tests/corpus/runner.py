@@ -4,6 +4,7 @@ Each area file (``bad_inputs.toml``, ``extremes.toml``, ``output_paths.toml``,
 ``interruptions.toml``, ``ensemble_interruptions.toml``, ``tampered_files.toml``,
 ``determinism.toml``) holds ``[[case]]`` tables; ``matrix.toml`` holds value
 lists that :func:`matrix_cases` crosses with every key of the beach schema
+and with every key of the experiment-scene schema, in a shipped scene of a kind that uses it
 (so a new key is tried without editing anything). A case is
 
 ``id``
@@ -225,6 +226,7 @@ def matrix_cases() -> list[Case]:
                 if spec.get("fast") and dotted in m.get("fast_keys", []) and form == "file":
                     d["fast"] = True
                 cases.append(Case("bad_inputs", cid, d))
+    cases += _experiment_matrix(m)
     # unknown and misspelt keys of every section, misspelt sections
     sections = sorted({k.split(".")[0] for k, _ in _schema_keys() if "." in k})
     for sec in sections:
@@ -256,6 +258,34 @@ def matrix_cases() -> list[Case]:
             sets["forcing.file"] = '"waves.csv"'
             d["files"] = [{"path": "waves.csv", "text": "time,hs\n0,1.0\n100,2.0\n1000,1.5\n"}]
         cases.append(Case("bad_inputs", d["id"], d))
+    return cases
+
+
+def _experiment_matrix(m: dict) -> list[Case]:
+    """The same matrix over the experiment-scene schema, each key in a shipped scene of a kind that uses it."""
+    from beachsim.scenes.experiment_schema import EXPERIMENT_SCHEMA
+
+    base_of = {"steady_state": "paper_steady_state_loops", "self_dual": "paper_friction_saddle",
+               "sigma_sweep": "paper_sigma_sweep"}
+    xfails = m.get("xfail", {})
+    cases = []
+    for sec, keys in EXPERIMENT_SCHEMA.items():
+        for name, key in keys.items():
+            dotted = f"{sec}.{name}"
+            kinds = key.kinds or ("self_dual",)
+            base = base_of["self_dual" if "self_dual" in kinds else kinds[0]]
+            for label, spec in m["values"].get(key.type, {}).items():
+                raw = spec["raw"] + spec.get("pad", "") * int(spec.get("times", 0)) + spec.get("close", "")
+                cid = f"xmatrix-{dotted}-{label}"
+                name_ = dotted if spec.get("code", 2) == 2 else f"{sec}."
+                d = {"id": cid, "scene": {"base": f"shipped:{base}", "set": {dotted: raw}},
+                     "argv": ["validate", "{scene}"], "expect": {"code": spec.get("code", 2), "names": [name_]}}
+                for pat in (f"x:{dotted}:{label}", f"x:*:{label}", f"*:*:{label}", f"x:{dotted}:*"):
+                    if pat in xfails:
+                        if xfails[pat] != "none":
+                            d["xfail"] = xfails[pat]
+                        break
+                cases.append(Case("bad_inputs", cid, d))
     return cases
 
 
@@ -322,7 +352,12 @@ def _patch_shipped(text: str, sets: dict) -> str:
                 cur = m.group(1).strip()
                 continue
             if cur == sec and re.match(rf"\s*{re.escape(key)}\s*=", ln):
-                lines[i] = f"{key} = {v}"
+                end = i  # a value may go on over several lines: drop them until its brackets close
+                depth = ln.split("#")[0].count("[") - ln.split("#")[0].count("]")
+                while depth > 0 and end + 1 < len(lines):
+                    end += 1
+                    depth += lines[end].split("#")[0].count("[") - lines[end].split("#")[0].count("]")
+                lines[i:end + 1] = [f"{key} = {v}"]
                 done = True
                 break
         if not done:
