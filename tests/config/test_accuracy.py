@@ -302,6 +302,9 @@ def test_beach_levels_order_the_weak_error_and_the_cost():
     ref = {"time.dt": 0.00125, "time.splitting": "strang", "abrasion.scheme": "rk4", "abrasion.max_rel_change": 0.02}
     refs = [beach_sample(beach_scene("combined", scale=0.05, seed=s, settings=ref, t_end=2.0))[0] for s in range(4)]
     err, cost = {}, {}
+    for level in LEVEL_NAMES:  # compile each level's kernels first: the cost compared is the run's, not numba's
+        st_ = {k: v for k, v in resolve(level, "beach").items() if "." in k}
+        beach_sample(beach_scene("combined", scale=0.005, seed=0, settings=st_, t_end=0.1))
     for level in LEVEL_NAMES:
         st_ = {k: v for k, v in resolve(level, "beach").items() if "." in k}
         runs = [beach_sample(beach_scene("combined", scale=0.05, seed=s, settings=st_, t_end=2.0)) for s in range(4)]
