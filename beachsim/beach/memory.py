@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from beachsim.beach.declarations import scene_classes, scene_registry
+from beachsim.beach.engine.budget import MAX_STEPS
 from beachsim.beach.engine.diagnostics import SNAPSHOT_META, ZINGG_CLASSES
 from beachsim.beach.engine.state import COLD_ROWS, HOT_ROWS
 from beachsim.beach.population import check_population_volume
@@ -61,8 +62,6 @@ CHECKPOINT_BUFFER = 16 * 2 ** 20
 SNAPSHOT_CHUNKS = 1000 * 512
 #: a checkpoint file's header and metadata, and a netCDF file's, at most (bytes)
 FILE_OVERHEAD = 2 ** 20
-#: float64 steps beyond which k dt stops giving distinct times
-MAX_STEPS = 2 ** 53
 
 
 @dataclass

@@ -21,6 +21,7 @@ import warnings
 
 from typing import Any
 
+from beachsim.beach.engine.budget import MAX_STEPS
 from beachsim.beach.engine.diagnostics import diagnostic_names
 from beachsim.beach.engine.process import Process, check_declarations, check_relations
 from beachsim.beach.engine.tables import output_table_markdown, process_table_markdown, variables_table_markdown
@@ -307,9 +308,13 @@ def _check_snapshot_times(c: dict, source: str) -> None:
     without editing its snapshot list; ``resume --set time.t_end`` extends a run): it is a warning.
     """
     dt, times = c["time"]["dt"], c["output"]["snapshot_times"]
-    n_steps = max(1, math.ceil(c["time"]["t_end"] / dt - 1e-9))
+    steps_float = c["time"]["t_end"] / dt
+    if not steps_float <= MAX_STEPS:  # the step count check (beachsim.beach.memory) names time.dt and t_end
+        return
+    n_steps = max(1, math.ceil(steps_float - 1e-9))
     steps = {}
-    late = [t for t in times if math.ceil(t / dt - 1e-9) > n_steps]
+    late = [t for t in times if not t / dt - 1e-9 <= n_steps]  # in floats: t / dt may overflow to inf
+    times = [t for t in times if t / dt - 1e-9 <= n_steps]
     if late:
         # the message does not name the source: the cases of an ensemble warn once, not once each
         warnings.warn(f"output.snapshot_times: {len(late)} time(s) after the run's end "

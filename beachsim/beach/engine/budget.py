@@ -43,6 +43,10 @@ CHUNK_PAIR_SUBSTEPS = 2 ** 18
 LONG_STEP_SECONDS = 5.0
 
 
+#: most steps a run may have: beyond 2**53 float64 no longer counts steps exactly (``k dt`` repeats)
+MAX_STEPS = 2 ** 53
+
+
 class StepInterrupted(KeyboardInterrupt):
     """A stop request arrived inside a long step: the step is abandoned (its partial work is not recorded).
 
