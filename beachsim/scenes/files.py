@@ -92,7 +92,24 @@ def read_toml(path: str | os.PathLike) -> dict:
     except tomllib.TOMLDecodeError as e:
         _malformed(p, text, e)
     except ValueError as e:  # an integer beyond Python's int-string conversion limit (not a TOMLDecodeError)
-        raise ScenarioError(f"{p}: {too_many_digits()}") from None
+        raise ScenarioError(f"{p}: {_long_integer_key(text)}{too_many_digits()}") from None
+
+
+def _long_integer_key(text: str) -> str:
+    """``"line N: section.key: "`` of the first key whose value holds a run of digits beyond the
+    int-string limit ("" if none is found: the message then names the file only). Only the names
+    are shown, never the value."""
+    limit = sys.get_int_max_str_digits()
+    section = ""
+    for n, line in enumerate(text.splitlines(), 1):
+        head = re.match(r"\s*\[+\s*([^\]]*?)\s*\]", line)
+        if head:
+            section = head.group(1).strip().strip('"') + "."
+            continue
+        m = re.match(r"\s*([A-Za-z0-9_.\"-]+)\s*=", line)
+        if m and re.search(r"\d{%d,}" % (limit + 1), line.replace("_", "")):
+            return f"line {n}: {section}{m.group(1).strip(chr(34))}: "
+    return ""
 
 
 def too_many_digits() -> str:
@@ -103,15 +120,18 @@ def too_many_digits() -> str:
 
 
 def _malformed(p: Path, text: str, e: tomllib.TOMLDecodeError):
-    """Raise the ScenarioError of a malformed scene: ``file:line:column``, the parser's message and the line."""
+    """Raise the ScenarioError of a malformed scene: ``file:line:column`` and the parser's message (never the line)."""
     msg = str(e)
     m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
     if m:
         line, col = int(m.group(1)), int(m.group(2))
         what = msg[:m.start()].strip()
-        src = text.splitlines()[line - 1].strip() if 0 < line <= len(text.splitlines()) else ""
+        # line, column and at most the key's name (a lower-case identifier, as every scene key is): the
+        # file may not be a scene at all, and its text is not ours to print
+        src = text.splitlines()[line - 1] if 0 < line <= len(text.splitlines()) else ""
+        key = re.match(r"\s*([a-z_][a-z0-9_]{0,31})\s*=", src)
         raise ScenarioError(f"{p}:{line}:{col}: malformed TOML: {what}" +
-                            (f" in {src!r}" if src else "")) from None
+                            (f" (in the value of {key.group(1)!r})" if key else "")) from None
     raise ScenarioError(f"{p}: malformed TOML: {msg}") from None
 
 
