@@ -104,7 +104,7 @@ BASE_SCHEMA: dict[str, Any] = {
                           lo=0.0, lo_open=True),
         "shape_bins": Key("int", 10, "1", "bins of y1 and of y2 on (0, 1]", lo=1, hi=200),
         "snapshot_times": Key("float_list", [], "time unit", "times of per-pebble snapshots (off if empty); "
-                              "two in one step are refused, one after the run's end is a warning",
+                              "one given twice is refused; two in one step or one after the run's end is a warning",
                               lo=0.0),
         "complevel": Key("int", 4, "1", "zlib compression level of the netCDF variables", lo=0, hi=9),
     },
@@ -300,10 +300,10 @@ def _check_base(c: dict, source: str) -> None:
 
 
 def _check_snapshot_times(c: dict, source: str) -> None:
-    """Two snapshot times in one step are refused; a time after the run's end is a warning.
+    """A time given twice is refused; two times in one step, or a time after the run's end, are a warning.
 
     The driver writes a snapshot at the first step ``k`` with ``t <= k dt`` (``Driver._snapshots``):
-    two times in one step would silently give one snapshot (an error in the scene). A time after the
+    two times in one step give one snapshot (a coarser ``time.dt`` may merge them; the warning says so). A time after the
     last step is not written by this run but by a longer one (``--set time.t_end=...`` shortens a scene
     without editing its snapshot list; ``resume --set time.t_end`` extends a run): it is a warning.
     """
@@ -320,13 +320,19 @@ def _check_snapshot_times(c: dict, source: str) -> None:
         warnings.warn(f"output.snapshot_times: {len(late)} time(s) after the run's end "
                       f"(time.t_end = {c['time']['t_end']!r}), from {min(late)!r}: no snapshot is written for "
                       "them", ConfigWarning, stacklevel=2)
+    shared = []
     for t in sorted(times):
         k = max(0, math.ceil(t / dt - 1e-9))
+        if k in steps and steps[k] == t:
+            raise ConfigError(source, "output.snapshot_times", f"{t!r} is given twice; give each time once")
         if k in steps:
-            raise ConfigError(source, "output.snapshot_times", f"{steps[k]!r} and {t!r} fall in the same step "
-                              f"(step {k} of time.dt = {dt!r}): one snapshot would be written; give each "
-                              "time once, each in a step of its own")
-        steps[k] = t
+            shared.append((steps[k], t, k))
+        steps.setdefault(k, t)
+    if shared:  # a coarser time.dt (--set) may merge times: the scene still runs, and says what it writes
+        a, b, k = shared[0]
+        warnings.warn(f"output.snapshot_times: {a!r} and {b!r} fall in one step (step {k} of time.dt = {dt!r}; "
+                      f"{len(shared)} such pair(s)): one snapshot is written for them, at the end of the step",
+                      ConfigWarning, stacklevel=2)
 
 
 def _check_geolocation(d: dict, source: str) -> None:

@@ -34,13 +34,18 @@ def test_snapshot_times_after_the_end_are_a_warning():
         Beach(scene(TINY_BEACH, output={"snapshot_times": [0.0, 0.1, 0.35]}))
 
 
-@pytest.mark.parametrize("times, needle", [
-    ([0.1, 0.1], "0.1 and 0.1 fall in the same step"),
-    ([0.101, 0.104], "0.101 and 0.104 fall in the same step"),
-])
-def test_snapshot_times_that_would_not_be_written_are_refused(times, needle):
-    with pytest.raises(ConfigError, match=f"output.snapshot_times: {needle}"):
-        Beach(scene(TINY_BEACH, output={"snapshot_times": times}))
+def test_a_snapshot_time_given_twice_is_refused():
+    with pytest.raises(ConfigError, match="output.snapshot_times: 0.1 is given twice"):
+        Beach(scene(TINY_BEACH, output={"snapshot_times": [0.1, 0.1]}))
+
+
+def test_two_snapshot_times_in_one_step_are_a_warning_and_one_snapshot():
+    """A coarser ``time.dt`` (``--set``) may merge two times; the run goes on and says so."""
+    from beachsim.config.values import ConfigWarning
+
+    with pytest.warns(ConfigWarning, match=r"0.101 and 0.104 fall in one step \(step 11 of time.dt = 0.01"):
+        b = Beach(scene(TINY_BEACH, output={"snapshot_times": [0.0, 0.101, 0.104]}))
+    assert b.run().sizes["snapshot"] == 2
 
 
 def test_every_accepted_snapshot_time_is_written():
