@@ -202,8 +202,11 @@ def estimate_memory(cfg: dict, *, in_memory: bool = False, processes: dict | Non
         est.disk = {"partial file": out_raw, "journal": out_raw, "checkpoint (old and new)": 2 * ckpt}
     if in_memory or load:
         what = "output kept in memory" if in_memory else "output read back"
-        est.parts[what] = (records + snapshots, cell_keys + ["time.t_end", "time.dt", "time.output_every"]
-                           + (snap_keys if snap_times else []))
+        record_keys = cell_keys + ["time.t_end", "time.dt", "time.output_every"]
+        # the keys of the larger of its two parts first: the message names the key to reduce
+        keys = (snap_keys + record_keys if snapshots > records else record_keys + snap_keys) if snap_times \
+            else record_keys
+        est.parts[what] = (records + snapshots, list(dict.fromkeys(keys)))
     return est
 
 
