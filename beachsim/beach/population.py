@@ -117,8 +117,8 @@ def check_sampling(p: dict, sec: str, n: float, sand_threshold: float, source: s
     raise ConfigError(source, key, f"{sec} draws are kept {q:.2%} of the time ({shape.mean():.1%} have "
                       f"0 < y1 <= y2 <= 1; of those, {big.sum() / max(shape.sum(), 1):.1%} a smallest half-axis "
                       f">= pebbles.sand_threshold = {sand_threshold!r} mm): sampling {n:.3g} pebbles with at most "
-                      f"{_MAX_ROUNDS} redraws would fail; lower pebbles.sand_threshold, or change {sec}.length, "
-                      f"log_sd, y1, y2, shape_sd")
+                      f"{_MAX_ROUNDS} redraws would fail; lower pebbles.sand_threshold, or change "
+                      f"{', '.join(f'{sec}.{k}' for k in ('length', 'log_sd', 'y1', 'y2', 'shape_sd'))}")
 
 
 def sample_population(rng: np.random.Generator, k: int, p: dict, sand_threshold: float, domain_length: float,
