@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-fast bench install clean dist docs test-oldest
+.PHONY: run test test-fast bench corpus install clean dist docs test-oldest
 
 # numba's on-disk cache does not notice when a kernel's callee in another module changes:
 # key the cache directory by the package sources so a stale kernel is never loaded
@@ -35,6 +35,11 @@ test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow" $(addprefix --ignore=,$(FAST_A)); b=$$?; \
 	wait $$a; ra=$$?; echo "---- $(FAST_A):"; cat $$log; rm -f $$log; \
 	test $$ra -eq 0 && test $$b -eq 0
+
+# the whole hostile-input corpus of issue 26 (tests/corpus; make test runs a fixed sample of it):
+# about 17 minutes here; python tools/hostile_corpus.py prints tried/handled per area
+corpus: $(STAMP)
+	BEACHSIM_CORPUS=all $(BIN)/python -m pytest -q -p no:cacheprovider tests/cli/test_corpus.py
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all
