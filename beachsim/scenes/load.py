@@ -148,8 +148,20 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
         raw = resolve_paths(raw, path.parent, processes)
         name = name or path.stem
         desc = describe(path)
-    kind, label, cfg, ensemble = _validate(raw, src, path, processes)
     ovs = list(overrides)
+    file_error = None
+    try:
+        kind, label, cfg, ensemble = _validate(raw, src, path, processes)
+    except ScenarioError as e:
+        # the file alone may lack what an override gives (friction.nu_s in the file, --set friction.nu_r):
+        # it is then judged with its overrides; an error no override touches is reported as the file's
+        if not ovs:
+            raise
+        file_error = e
+        try:
+            kind = kind_for(raw)
+        except ScenarioError:
+            raise e from e.__cause__
     if seed is not None:
         ovs.append(f"{kind.seed_key}={int(seed)}")
     if ovs:
@@ -166,6 +178,8 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
             if mine:
                 raise ScenarioError(str(e).replace(f"with --set {' --set '.join(ovs)}", f"with --set {mine[-1]}")) \
                     from e.__cause__
+            if file_error is not None:  # the file's own error (with its line), no override involved
+                raise file_error from file_error.__cause__
             raise
     memory = kind.resources(cfg, f"{src} with --set {' --set '.join(ovs)}" if ovs else src, processes)
     return Scene(name=name, path=path, kind=label, config=cfg, overrides=ovs, description=desc,

@@ -36,7 +36,8 @@ def parse_override(expr: str) -> tuple[list[str], Any]:
     if raw == "":
         raise ScenarioError(f"--set {expr!r}: missing VALUE after '='")
     try:
-        value = check_depth(tomllib.loads(f"v = {raw}")["v"], f"--set {key}")
+        doc = tomllib.loads(f"v = {raw}")
+        value = check_depth(doc["v"], f"--set {key}")
     except RecursionError:
         raise ScenarioError(f"--set {key}: VALUE nested more than {MAX_DEPTH} levels deep") from None
     except tomllib.TOMLDecodeError:
@@ -47,6 +48,13 @@ def parse_override(expr: str) -> tuple[list[str], Any]:
                                 f"true/false, \"strings\", [arrays]){_quote_hint(key, raw)}") from None
     except ValueError:  # tomllib's int() of more digits than Python converts (not a TOMLDecodeError)
         raise ScenarioError(f"--set {key}: VALUE is {too_many_digits()}") from None
+    else:
+        # VALUE is parsed as the document "v = VALUE": a newline in it can start more keys or tables
+        # ("1\n[domain]\nn_cells=0"), which would be dropped unseen; VALUE must be one value only
+        extra = sorted(k for k in doc if k != "v")
+        if extra:
+            raise ScenarioError(f"--set {key}: VALUE {short_repr(raw)} holds more than one TOML value (a "
+                                f"newline starts {extra[0]!r}); give one value per --set")
     return parts, value
 
 
