@@ -36,8 +36,10 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import math
 import os
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -207,6 +209,39 @@ def read_record(path: str, variable: str, origin: np.datetime64) -> tuple[np.nda
     return _seconds(times, origin, path, body_lines), values
 
 
+def _check_intensities(f: dict, t, v, dt: float, source: str) -> None:
+    """Refuse a record whose forced step ``dt * I`` is not a float64 number, naming the key at fault.
+
+    Every forced process advances by ``dt`` times the record's intensity ``I = (H_s / H_ref)^p``
+    (:class:`ForcingClock`), so ``dt * I`` must be finite for every row; with ``ln`` of the largest
+    height ``H`` this is ``p (ln H - ln H_ref) + ln dt <= ln(float64 max)``, which gives the two
+    bounds named in the message: ``H_ref >= H (dt / float64 max)^(1/p)`` and
+    ``p <= (ln(float64 max) - ln dt) / ln(H / H_ref)`` (for ``H > H_ref``). The key named is the
+    exponent when it is not its default (the user moved it), else ``reference_height``.
+    """
+    if f["kind"] == "intensity" or v.size == 0:
+        return  # an intensity record is checked as it is (finite, >= 0) by the caller
+    big = sys.float_info.max
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        recs = Forcing.intensities(f, t, v)
+    h_max = float(v.max())
+    for rec, which in zip(recs, ("transport", "abrasion")):
+        with np.errstate(over="ignore", invalid="ignore"):
+            ok = bool(np.all(np.isfinite(rec.v * dt)))
+        if ok:
+            continue
+        p, h_ref = f[f"{which}_exponent"], f["reference_height"]
+        ref_min = h_max * (dt / big) ** (1.0 / p)
+        lr = math.log(h_max) - math.log(h_ref)
+        p_max = (math.log(big) - math.log(dt)) / lr
+        default_p = Forcing.parameters[f"{which}_exponent"].default
+        key = f"forcing.{which}_exponent" if p != default_p else "forcing.reference_height"
+        raise ConfigError(source, key, f"the {which} intensity (largest H_s {h_max!r} / reference_height "
+                          f"{h_ref!r})^{which}_exponent {p!r} times time.dt = {dt!r} overflows float64; needs "
+                          f"reference_height >= {ref_min:.4g} m at this exponent, or {which}_exponent <= "
+                          f"{p_max:.4g} at this reference_height")
+
+
 class Forcing(Process):
     """A wave record driving transport, sand and abrasion (module :mod:`beachsim.beach.processes.forcing`)."""
 
@@ -285,6 +320,7 @@ class Forcing(Process):
             raise ConfigError(source, "forcing.file", f"{where} must cover the run [0, time.t_end = {t_end!r}] s "
                               f"(its first time <= 0, its last >= t_end); it " +
                               ("starts after 0" if t[0] > 0.0 else "ends before t_end"))
+        _check_intensities(f, t, v, cfg["time"]["dt"], source)
         tr = cfg["transport"]
         if "transport" in cfg["processes"] and tr["law"] == "null_point":
             i_max = float(cls.intensities(f, t, v)[0].v.max())

@@ -19,12 +19,16 @@ the mixes of the initial and the supplied pebbles by fraction. The process
 """
 from __future__ import annotations
 
+import math
+import sys
+
 import numba
 import numpy as np
 
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, PebbleState, pebble_volume
 from beachsim.beach.engine.variables import Output, Variable
+from beachsim.beach.processes.abrasion import largest_half_axis, rate_overflow_log
 from beachsim.config.keys import ConfigError, Key
 
 #: most lithologies a scene may declare (the per-pebble index is one byte)
@@ -122,6 +126,20 @@ class Lithology(Process):
             if v is not None and abs(sum(v) - 1.0) > 1e-9:
                 raise ConfigError(source, f"lithology.{key}", f"fractions must sum to 1; got {v!r} "
                                   f"(sum {sum(v)!r})")
+        # a pair's rate factor is the erodibility ratio (erodibility.pair_rate_factors); with the scene's
+        # pebbles and sand threshold it multiplies the largest number the pair kernels form
+        # (abrasion.rate_overflow_log), which must stay a float64 number
+        e = p["erodibility"]
+        log_ratio = math.log(max(e)) - math.log(min(e))  # the quotient itself may overflow
+        if "abrasion" in cfg["processes"] and log_ratio > 0.0:
+            sand, u_max = cfg["pebbles"]["sand_threshold"], largest_half_axis(cfg)
+            big = math.log(sys.float_info.max)
+            allowed = -rate_overflow_log(u_max, sand) * big / math.log(10.0)  # log10 of the largest ratio
+            if rate_overflow_log(u_max, sand) + log_ratio / big > 0.0:
+                raise ConfigError(source, "lithology.erodibility", f"the ratio of the largest to the smallest "
+                                  f"erodibility, {max(e)!r} / {min(e)!r}, multiplies the pair rates of pebbles up "
+                                  f"to {u_max:.4g} mm abraded down to pebbles.sand_threshold = {sand!r} mm beyond "
+                                  f"float64; allowed: a ratio <= 1e{allowed:.1f}")
 
     @classmethod
     def coords(cls, cfg: dict) -> dict:
