@@ -74,6 +74,13 @@ def user_processes(specs) -> dict[str, type[Process]]:
     spec_of: dict[str, str] = {}
     for spec in specs or ():
         cls = load_process(spec)
+        if cls.name in PROCESSES:
+            # replacing a shipped process is for Python code (Beach(processes=...)), where the class can
+            # declare every link the shipped ones set on it; from the command line a user process adds a
+            # name of its own (docs/beach_model.md, "Writing your own process")
+            raise ProcessSpecError(f"--process {spec!r}: {cls.__name__} is named {cls.name!r}, the name of a "
+                                   f"shipped process; give it a name of its own (taken: {sorted(PROCESSES)!r}) "
+                                   "and list that name in the scene's processes")
         out[cls.name] = cls
         spec_of[cls.name] = spec
     if out:

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import datetime
 import math
+import sys
 
 import numba
 
@@ -55,6 +56,16 @@ def _stop_requested(stop) -> bool:
     if hasattr(stop, "is_set"):
         return bool(stop.is_set())
     return bool(stop())
+
+
+class ProcessExitError(RuntimeError):
+    """A process's step raised SystemExit (``sys.exit``): the run fails naming the process and its file."""
+
+
+def _source_of(p) -> str:
+    """The file that defines a process's class (its module's name when there is no file)."""
+    mod = sys.modules.get(type(p).__module__)
+    return str(getattr(mod, "__file__", None) or type(p).__module__)
 
 
 class Driver:
@@ -125,12 +136,18 @@ class Driver:
     def _step(self, ops, t, dt):
         for p in ops:
             if self.clock is not None and p.clock is not None:
-                forced = self.clock.dt(p.clock, t, dt)  # the one place a forced step is computed
-                if forced == 0.0:
+                dt_p = self.clock.dt(p.clock, t, dt)  # the one place a forced step is computed
+                if dt_p == 0.0:
                     continue  # calm: the process neither changes the state nor draws random numbers
-                p.step(self.state, t, forced)
             else:
-                p.step(self.state, t, dt)
+                dt_p = dt
+            try:
+                p.step(self.state, t, dt_p)
+            except SystemExit as e:
+                # sys.exit in a (user's) step would end the program with its code as if all were well, the
+                # output left partial: it is a failure of that process, run_status "failed: ..."
+                raise ProcessExitError(f"process {p.name!r} ({_source_of(p)}) called sys.exit({e.code!r}) in its "
+                                       f"step at t = {t!r}; a process must not end the program") from None
 
     def _transport(self, t, dt):
         self._step(self.transport_ops, t, dt)
