@@ -477,7 +477,11 @@ class Abrasion(Process):
     @classmethod
     def check_config(cls, cfg: dict, source: str) -> None:
         """The sand threshold keeps the pair rates of the scene's pebbles in float64 (:func:`rate_overflow_log`)."""
+        from beachsim.beach.population import VOLUME_MARGIN
+
         sand, u_max = cfg["pebbles"]["sand_threshold"], largest_half_axis(cfg)
+        if 3.0 * math.log(2.0 * u_max) > math.log(sys.float_info.max / VOLUME_MARGIN):
+            return  # pebbles whose volume leaves float64: the population check names their length key
         if rate_overflow_log(u_max, sand) > 0.0:
             raise ConfigError(source, "pebbles.sand_threshold", f"pebbles up to {u_max:.4g} mm abraded down to "
                               f"{sand!r} mm would have pair rates beyond float64 (the curvature of a pebble of "

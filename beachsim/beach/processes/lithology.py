@@ -135,7 +135,8 @@ class Lithology(Process):
             sand, u_max = cfg["pebbles"]["sand_threshold"], largest_half_axis(cfg)
             big = math.log(sys.float_info.max)
             allowed = -rate_overflow_log(u_max, sand) * big / math.log(10.0)  # log10 of the largest ratio
-            if rate_overflow_log(u_max, sand) + log_ratio / big > 0.0:
+            base = rate_overflow_log(u_max, sand)  # > 0: the sizes alone overflow (abrasion or population names it)
+            if base <= 0.0 < base + log_ratio / big:
                 raise ConfigError(source, "lithology.erodibility", f"the ratio of the largest to the smallest "
                                   f"erodibility, {max(e)!r} / {min(e)!r}, multiplies the pair rates of pebbles up "
                                   f"to {u_max:.4g} mm abraded down to pebbles.sand_threshold = {sand!r} mm beyond "
