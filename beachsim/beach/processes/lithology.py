@@ -134,8 +134,8 @@ class Lithology(Process):
         if "abrasion" in cfg["processes"] and log_ratio > 0.0:
             sand, u_max = cfg["pebbles"]["sand_threshold"], largest_half_axis(cfg)
             big = math.log(sys.float_info.max)
-            allowed = -rate_overflow_log(u_max, sand) * big / math.log(10.0)  # log10 of the largest ratio
             base = rate_overflow_log(u_max, sand)  # > 0: the sizes alone overflow (abrasion or population names it)
+            allowed = -base * big / math.log(10.0)  # log10 of the largest ratio
             if base <= 0.0 < base + log_ratio / big:
                 raise ConfigError(source, "lithology.erodibility", f"the ratio of the largest to the smallest "
                                   f"erodibility, {max(e)!r} / {min(e)!r}, multiplies the pair rates of pebbles up "
