@@ -44,7 +44,7 @@ from beachsim import __version__
 from beachsim.beach import OutputPathError, ResumeError
 from beachsim.box.friction import friction_law_names
 from beachsim.cli import ensemble_command, field_commands, file_commands, paper_commands, scene_commands
-from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput
+from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput, close_half_made_clusters
 from beachsim.cli.plugins import ProcessSpecError
 from beachsim.config.keys import ConfigError
 from beachsim.ensemble.cluster import ClusterError
@@ -52,8 +52,21 @@ from beachsim.scenes import ScenarioError
 
 
 # ------------------------------------------------------------------ parser and main
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with the command line's one-line errors (exit 2, no usage text; issue 26).
+
+    ``add_subparsers`` makes the sub-commands' parsers of the same class, so
+    ``beachsim run --seed abc`` and ``beachsim frobnicate`` say it the same way.
+    """
+
+    def error(self, message: str):
+        where = f"see '{self.prog} --help'" + (" for the commands" if " " not in self.prog else "")
+        print(f"beachsim: invalid input: {' '.join(message.split())}; {where}", file=sys.stderr)
+        self.exit(EXIT_INVALID)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="beachsim", description="Pebble size and shape on shingle beaches "
+    p = _Parser(prog="beachsim", description="Pebble size and shape on shingle beaches "
                                 "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
     p.add_argument("--version", action="version", version=f"beachsim {__version__}")
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
@@ -212,6 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--update-doc", metavar="FILE", help="rewrite the generated blocks of FILE "
                    "(docs/scenarios.md) from the schemas and the shipped scenes")
     s.set_defaults(func=scene_commands.cmd_schema)
+    p.set_defaults(commands=sub.choices)  # main: an unknown option is reported by its command's parser
     return p
 
 
@@ -284,8 +298,10 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``beachsim`` console script; returns the exit code."""
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # the command's parser says it, pointing to the command's --help
+            args.commands[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+    except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2 (one line, _Parser)
         return int(e.code or 0)
     with _one_line_output(args.debug, args.command in DASK_COMMANDS):
         return _run(args)
@@ -301,6 +317,7 @@ def _run(args) -> int:
         print("beachsim: aborted" + (f": {' '.join(str(e).split())}" if str(e) else ""), file=sys.stderr)
         if args.debug:
             traceback.print_exc()
+        close_half_made_clusters()  # calibrate stopped while its cluster started
         return EXIT_ERROR
     except Exception as e:  # noqa: BLE001 - the CLI's one place that turns errors into exit codes
         code = EXIT_INVALID if _is_invalid_input(e) else EXIT_ERROR

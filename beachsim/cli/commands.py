@@ -13,6 +13,7 @@ the scene's kind object (:mod:`beachsim.cli.kinds`).
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 from beachsim.beach.engine.cf import encode_dataset
@@ -45,6 +46,25 @@ def write_dataset(ds, paths) -> None:
             replace_target(paths)
 
 
+def check_seed(seed: int | None, option: str = "--seed") -> None:
+    """InvalidInput unless ``seed`` (an option's root seed of numpy's SeedSequence) is in the range of a scene's
+    ``seed`` key (:data:`beachsim.beach.schema.BASE_SCHEMA`), so numpy never sees a negative or too large one."""
+    from beachsim.beach.schema import BASE_SCHEMA
+
+    key = BASE_SCHEMA["seed"]
+    if seed is not None and not key.lo <= seed <= key.hi:
+        raise InvalidInput(f"{option} {seed}: the seed must be an {key.allowed()}")
+
+
+def check_directory(path: str | os.PathLike, option: str = "--out") -> None:
+    """InvalidInput when ``path``, the directory an option names, exists and is not one (a file, a link to a
+    file, a device): found before any work, not when the first file is written into it."""
+    p = Path(path)
+    if os.path.lexists(p) and not p.is_dir():
+        raise InvalidInput(f"{option} {str(p)!r} exists and is not a directory; give a directory (it is made "
+                           "when missing)")
+
+
 def check_writable(target: str | os.PathLike, option: str = "--out") -> None:
     """InvalidInput unless the folder that will hold ``target`` can be written (its nearest existing ancestor:
     the run creates the rest). A read-only folder or file system is found before the run, not at its end."""
@@ -73,6 +93,28 @@ def write_failure(e: BaseException, paths) -> str | None:
                 " (HDF5 gives no reason: a full disk, a file-size limit or a lost file system)")
         return f"cannot write {paths.partial}: {' '.join(str(e).split())}{full}"
     return None
+
+
+def close_half_made_clusters() -> None:
+    """Close, quietly, the embedded dask clusters a stop left open (after Ctrl-C or SIGTERM).
+
+    A stop while ``LocalCluster`` starts its workers leaves a cluster that was
+    never entered, so never closed; distributed's exit hook
+    (``distributed.deploy.spec.close_clusters``) then fails on it with a
+    traceback (an assertion on a worker that never started), breaking the
+    one-line rule. A cluster that does not close is left out of that hook:
+    its processes end with this one.
+    """
+    spec = sys.modules.get("distributed.deploy.spec")
+    if spec is None:  # distributed was never imported: no cluster
+        return
+    for cluster in list(spec.SpecCluster._instances):
+        if getattr(cluster, "status", spec.Status.closed) == spec.Status.closed:
+            continue
+        try:
+            cluster.close(timeout=10)
+        except Exception:  # noqa: BLE001 - half made: whatever it says, the process is ending
+            cluster.shutdown_on_close = False
 
 
 def open_checked(path: str) -> Path:

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from beachsim import ensemble
-from beachsim.cli.commands import EXIT_ERROR, EXIT_MEMBERS_FAILED, EXIT_OK, InvalidInput
+from beachsim.cli.commands import EXIT_ERROR, EXIT_MEMBERS_FAILED, EXIT_OK, InvalidInput, close_half_made_clusters
 from beachsim.cli.plugins import user_processes
 from beachsim.cli.progress import Progress
 from beachsim.ensemble.store import check_out
@@ -47,6 +47,7 @@ def cmd_ensemble(args) -> int:
         raise InvalidInput(str(e)) from e
     except KeyboardInterrupt:
         progress.close()
+        close_half_made_clusters()  # a stop while the cluster started: no traceback at exit
         print(f"beachsim: ensemble interrupted; {out} marks the finished members (member_status); run the same "
               "command again to run only the missing ones", file=sys.stderr)
         return EXIT_ERROR

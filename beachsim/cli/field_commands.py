@@ -8,7 +8,7 @@ from pathlib import Path
 from beachsim.beach import open_output
 from beachsim.calibration import CalibrationError, calibrate, fit_fixed_point, sample_output, write_results
 from beachsim.calibration.sample import check_n
-from beachsim.cli.commands import EXIT_OK, InvalidInput, _open_checked
+from beachsim.cli.commands import EXIT_OK, InvalidInput, _open_checked, check_directory, check_seed
 from beachsim.cli.plugins import user_processes
 from beachsim.observations import ObservationError, read_pebbles, read_targets, write_pebbles
 from beachsim.plots.calibration import calibration_figure, fixed_point_figure, sample_figure
@@ -33,6 +33,7 @@ def cmd_sample(args) -> int:
     """The pebble CSV a field campaign would collect from a model output (issue 15)."""
     p = _open_checked(args.file)
     at = [_parse_at(a) for a in args.at]
+    check_seed(args.seed)
     try:
         check_n(args.n)  # before the file is read
     except CalibrationError as e:
@@ -77,6 +78,7 @@ def cmd_calibrate(args) -> int:
     """Fit scene keys to field observations (issue 15); ``--process`` adds user process classes."""
     if args.workers is not None and args.workers < 1:  # as for ensemble: refused before anything runs
         raise InvalidInput(f"--workers {args.workers}: must be an integer >= 1")
+    check_seed(args.seed)
     procs = user_processes(getattr(args, "process", None))
     # --seed is the members' root, not the scene's seed
     sc = load_scene(args.scene, args.set or [], processes=procs)
@@ -84,6 +86,7 @@ def cmd_calibrate(args) -> int:
         raise InvalidInput(f"{sc.name}: calibrate needs a beach scene; this is a {sc.kind!r} experiment scene")
     obs = _read_observed(args.observed)
     out = Path(args.out) if args.out else Path("outputs") / f"calibrate_{sc.name}"
+    check_directory(out)  # before any member runs
     fit = args.fit or []
     keys = {f.partition("=")[0].strip() for f in fit}
     fast = (not args.general and getattr(obs, "only_ratio", False)

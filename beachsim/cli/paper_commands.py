@@ -1,12 +1,14 @@
 """The paper's commands: ``paper-figures`` and ``pde`` (Bloore's PDE against the box equations)."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib
 
 from beachsim.beach.engine.output_files import check_target
-from beachsim.cli.commands import EXIT_ERROR, EXIT_OK, InvalidInput, write_dataset
+from beachsim.cli.commands import EXIT_ERROR, EXIT_OK, InvalidInput, check_directory, write_dataset
+from beachsim.config.values import ValueCheckError, short_repr
 from beachsim.pde.compare import compare_with_box
 from beachsim.plots import paper_figures
 from beachsim.plots.pde import pde_vs_box_figure
@@ -29,12 +31,31 @@ def cmd_paper_figures(args) -> int:
     return EXIT_ERROR if failed else EXIT_OK
 
 
+#: the options of ``beachsim pde`` by the parameter of :func:`beachsim.pde.compare.compare_with_box` they give
+PDE_OPTIONS = {"semi_axes": "--axes", "z": "--abrader", "b": "--b", "c": "--c", "nu_s": "--nu-s", "nu_r": "--nu-r",
+               "law": "--law", "n": "--n", "degree": "--degree", "dt_factor": "--dt-factor",
+               "stop_fraction": "--stop-fraction"}
+
+
+def _as_option(e: ValueCheckError) -> InvalidInput:
+    """A value error of ``compare_with_box`` naming the command's option, not the function's parameter
+    (``z[0] (y1)`` -> ``--abrader[0] (y1)``)."""
+    names = "|".join(sorted(PDE_OPTIONS, key=len, reverse=True))
+
+    def options(text: str) -> str:
+        return re.sub(rf"(?<![\w-])({names})(?![\w])", lambda m: PDE_OPTIONS[m.group(1)], text)
+
+    value = e.value.item() if hasattr(e.value, "item") else e.value  # nan, not np.float64(nan)
+    return InvalidInput(f"{options(e.name)} {e.reason}; got {short_repr(value)}; allowed: {options(e.allowed)}")
+
+
 def cmd_pde(args) -> int:
     """Bloore's PDE against the steady-state box equations on one pebble (issue 6)."""
     if (args.abrader is None) == (args.b is None and args.c is None):
         raise InvalidInput("give either --abrader Z1 Z2 Z3 or both --b and --c")
     if args.abrader is None and (args.b is None or args.c is None):
         raise InvalidInput(f"--b and --c go together; got --b {args.b} --c {args.c}")
+    check_directory(args.out)  # before the PDE runs (seconds to minutes)
     kw = dict(nu_s=args.nu_s, nu_r=args.nu_r, law=args.law, n=args.n, degree=args.degree,
               dt_factor=args.dt_factor, stop_fraction=args.stop_fraction)
     try:
@@ -42,6 +63,8 @@ def cmd_pde(args) -> int:
             ds = compare_with_box(tuple(args.axes), z=tuple(args.abrader), **kw)
         else:
             ds = compare_with_box(tuple(args.axes), b=args.b, c=args.c, **kw)
+    except ValueCheckError as e:
+        raise _as_option(e) from e
     except ValueError as e:
         raise InvalidInput(str(e)) from e
     out = Path(args.out)
