@@ -350,9 +350,11 @@ class Beach:
                 raise ResumeError(f"{paths.target}: nothing to resume (no {paths.checkpoint.name}, "
                                   f"{paths.partial.name} or {paths.target.name})")
             try:
-                saved = json.loads(read_attr(src, "config_json"))
+                text = read_attr(src, "config_json")
             except ResumeError:  # killed before the file's header was flushed: this scene is all there is
                 saved = cfg
+            else:
+                saved = saved_scene(src, text)
             check_same_scene(saved, cfg, str(src), force)
             if src == paths.target and read_attr(src, "run_status") == "completed" and \
                     int(read_attr(src, "steps_done")) == Driver.steps_of(cfg):
@@ -432,6 +434,19 @@ class Beach:
         return self.state.active()
 
 
+def saved_scene(path, text: str) -> dict:
+    """The scene a run saved in its output ``path`` (``text``: its ``config_json`` attribute), or ResumeError
+    naming the file when that is not a JSON table (a damaged or foreign file; its content is not echoed)."""
+    try:
+        cfg = json.loads(text)
+    except (TypeError, ValueError):
+        cfg = None
+    if not isinstance(cfg, dict):
+        raise ResumeError(f"{path}: its scene (global attribute config_json) is not a JSON table: the file is "
+                          "damaged or not a beachsim output, and cannot be resumed: run the scene again")
+    return cfg
+
+
 def resume(path: str | os.PathLike, *, t_end: float | None = None, force: bool = False,
            processes: dict | None = None, **run_kw) -> xr.Dataset:
     """Continue the run whose target, partial file or checkpoint is ``path`` (:meth:`Beach.resume`).
@@ -449,7 +464,7 @@ def resume(path: str | os.PathLike, *, t_end: float | None = None, force: bool =
         if not src.is_file():
             raise ResumeError(f"{paths.target}: nothing to resume (no {paths.checkpoint.name}, "
                               f"{paths.partial.name} or {paths.target.name})")
-        cfg, source = json.loads(read_attr(src, "config_json")), str(src)
+        cfg, source = saved_scene(src, read_attr(src, "config_json")), str(src)
     if t_end is not None:
         cfg["time"]["t_end"] = t_end
     return Beach(cfg, source=source, processes=processes).resume(paths.target, force=force, **run_kw)

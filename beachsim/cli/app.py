@@ -11,10 +11,11 @@
     beachsim list
     beachsim plot FILE.nc [--out DIR]
     beachsim compare A.nc B.nc [...] [--labels ...] [--out DIR]
-    beachsim export FILE.nc [--time T] [--format geojson|csv] [--out FILE]
+    beachsim export FILE.nc [--time T] [--format geojson|csv] [--out FILE] [--overwrite]
     beachsim paper-figures [--out DIR] [--only NAME ...] [--quick]
     beachsim schema [--experiment] [--process MODULE:CLASS] [--update-doc docs/scenarios.md]
-    beachsim sample FILE.nc --at x=X,t=T [--at ...] [--n N] [--seed S] [--out FILE.csv] [--plot] [--observed CSV]
+    beachsim sample FILE.nc --at x=X,t=T [--at ...] [--n N] [--seed S] [--out FILE.csv] [--overwrite] [--plot]
+                    [--observed CSV]
     beachsim calibrate SCENE --observed OBS --fit KEY=LO:HI [...] [--members M] [--seed S] [--workers W]
                        [--dashboard]
     beachsim pde --axes A1 A2 A3 (--abrader Z1 Z2 Z3 | --b B --c C) [...]
@@ -163,6 +164,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--format", choices=["geojson", "csv"], default="geojson",
                     help="geojson (points at the cell centres; needs a geolocated scene) or csv (default geojson)")
     ex.add_argument("--out", help="output file (default: next to FILE, <stem>_t<T>.<format>)")
+    ex.add_argument("--overwrite", action="store_true", help="allow --out to be an existing file that 'beachsim "
+                    "export' did not write (never FILE.nc itself, a link or a non-file)")
     ex.set_defaults(func=file_commands.cmd_export)
 
     pf = sub.add_parser("paper-figures", help="regenerate the paper's figures")
@@ -196,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     sa.add_argument("--n", type=int, default=100, help="pebbles per station (default 100)")
     sa.add_argument("--seed", type=int, default=0, help="seed of the draw (default 0)")
     sa.add_argument("--out", help="CSV file (default <file>_sample.csv)")
+    sa.add_argument("--overwrite", action="store_true", help="allow --out to be an existing file that 'beachsim "
+                    "sample' did not write (never FILE.nc itself, a link or a non-file)")
     sa.add_argument("--plot", action="store_true", help="also the Zingg plane and size histograms (.png)")
     sa.add_argument("--observed", metavar="CSV", help="a field pebble CSV drawn side by side (implies --plot)")
     sa.set_defaults(func=field_commands.cmd_sample)

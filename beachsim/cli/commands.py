@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import os
 import sys
+import uuid
+from collections.abc import Callable
 from pathlib import Path
 
-from beachsim.beach.engine.cf import encode_dataset
+from beachsim.beach.engine.cf import encode_dataset, open_output
 from beachsim.beach.engine.output_files import lock_target, replace_target
 
 EXIT_OK, EXIT_ERROR, EXIT_INVALID = 0, 1, 2
@@ -132,6 +134,48 @@ def check_netcdf(p: Path) -> None:
     if not (head[:3] == b"CDF" or head == b"\x89HDF\r\n\x1a\n"):
         raise InvalidInput(f"{p}: not a netCDF file (expected a file written by 'beachsim run' or "
                            "'beachsim pde')")
+
+
+def read_output(p: Path):
+    """The beachsim netCDF file ``p`` loaded (:func:`beachsim.beach.open_output`); :class:`InvalidInput` naming
+    it when it is not one or does not read (truncated, damaged): ``plot``, ``compare``, ``export`` and
+    ``sample`` refuse a bad file the same way."""
+    check_netcdf(p)
+    try:
+        return open_output(p, load=True)
+    except (OSError, RuntimeError, ValueError) as e:  # netCDF4's "NetCDF: HDF error" is an OSError
+        raise InvalidInput(f"{p}: cannot read as netCDF ({' '.join(str(e).split())[:160]}); is it a complete "
+                           "file written by 'beachsim run'?") from None
+
+
+def starts_with_line(p: Path, *firsts: str) -> bool:
+    """Whether the first line of the file ``p`` starts with one of ``firsts`` (how a command recognises a
+    text file it wrote, which it may replace without ``--overwrite``)."""
+    try:
+        with open(p, "rb") as f:
+            head = f.read(4096).decode("utf-8", errors="replace")
+    except OSError:
+        return False
+    return any(head.startswith(s) for s in firsts)
+
+
+def write_text_file(paths, write: Callable[[Path], None]) -> None:
+    """Write a text output (CSV, GeoJSON) with the output safety of a run, given its checked paths
+    (:func:`beachsim.beach.engine.output_files.check_target`): under the target's lock, ``write(tmp)`` fills a
+    temporary file beside the target, which is then renamed over it (atomic on one file system). A failed or
+    interrupted write leaves the earlier file untouched and no temporary file; a link is replaced, never
+    written through."""
+    target = paths.target
+    with lock_target(paths):
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.{uuid.uuid4().hex[:8]}.tmp")
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666))  # mode from umask
+        try:
+            write(tmp)
+            os.replace(tmp, target)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
 
 
 # the names other modules of the command line used before the split (field_commands imports this one)

@@ -5,12 +5,14 @@ import shutil
 import time
 from pathlib import Path
 
-from beachsim.beach import open_output
+from beachsim.beach.engine.output_files import check_target
 from beachsim.calibration import CalibrationError, calibrate, fit_fixed_point, sample_output, write_results
 from beachsim.calibration.sample import check_n
-from beachsim.cli.commands import EXIT_OK, InvalidInput, _open_checked, check_directory, check_seed
+from beachsim.cli.commands import (EXIT_OK, InvalidInput, _open_checked, check_directory, check_seed, read_output,
+                                   starts_with_line, write_text_file)
 from beachsim.cli.plugins import user_processes
 from beachsim.observations import ObservationError, read_pebbles, read_targets, write_pebbles
+from beachsim.observations.pebbles import _WRITE_HEADER  # the header write_pebbles writes: one place
 from beachsim.plots.calibration import calibration_figure, fixed_point_figure, sample_figure
 from beachsim.scenes import load_scene
 
@@ -29,6 +31,12 @@ def _parse_at(spec: str) -> tuple[float, float]:
         raise InvalidInput(f"--at {spec!r}: x and t must be numbers") from None
 
 
+def _is_sample(p: Path) -> bool:
+    """An existing file ``beachsim sample`` wrote (its header, :func:`beachsim.observations.write_pebbles`), which
+    a new sample may replace without --overwrite; a field CSV in another column order is never replaced."""
+    return starts_with_line(p, ",".join(_WRITE_HEADER) + "\n", ",".join(_WRITE_HEADER) + "\r\n")
+
+
 def cmd_sample(args) -> int:
     """The pebble CSV a field campaign would collect from a model output (issue 15)."""
     p = _open_checked(args.file)
@@ -38,28 +46,28 @@ def cmd_sample(args) -> int:
         check_n(args.n)  # before the file is read
     except CalibrationError as e:
         raise InvalidInput(str(e)) from e
-    try:
-        ds = open_output(p, load=True)  # model time, as the run held it
-    except (OSError, ValueError) as e:
-        raise InvalidInput(f"{p}: cannot read as netCDF: {e}") from e
+    out = args.out if args.out is not None else str(p.with_name(p.stem + "_sample.csv"))
+    # the output safety of a run: no links or non-files, never the input, another file only with --overwrite
+    paths = check_target(out, inputs=[p], overwrite=args.overwrite, is_output=_is_sample,
+                         kind="pebble CSV written by 'beachsim sample'")
+    ds = read_output(p)  # model time, as the run held it
     try:
         sample, how = sample_output(ds, at, args.n, args.seed)
     except CalibrationError as e:
         raise InvalidInput(f"{p}: {e}") from e
-    out = Path(args.out) if args.out else p.with_name(p.stem + "_sample.csv")
     field = None
     if args.observed:
         try:
             field = read_pebbles(args.observed)
         except ObservationError as e:
             raise InvalidInput(str(e)) from e
-    write_pebbles(sample, out)
+    write_text_file(paths, lambda tmp: write_pebbles(sample, tmp))
     print(f"wrote {out}")
     for line in how:
         print("  " + line)
     if args.plot or field is not None:
         fig = sample_figure({"model": sample, **({"field": field} if field is not None else {})})
-        png = out.with_suffix(".png")
+        png = paths.target.with_suffix(".png")
         fig.savefig(png, dpi=110)
         print(f"wrote {png}")
     return EXIT_OK

@@ -11,8 +11,9 @@ from pathlib import Path
 
 import matplotlib
 
-from beachsim.beach import open_output
-from beachsim.cli.commands import EXIT_OK, InvalidInput, check_netcdf, open_checked
+from beachsim.beach.engine.output_files import check_target
+from beachsim.cli.commands import (EXIT_OK, InvalidInput, check_netcdf, open_checked, read_output, starts_with_line,
+                                   write_text_file)
 from beachsim.plots import compare as cmp
 from beachsim.plots.output import output_kind, output_kind_of, plot_file
 
@@ -44,11 +45,7 @@ def cmd_compare(args) -> int:
     paths = [open_checked(f) for f in args.files]
     dss = []
     for p in paths:
-        check_netcdf(p)
-        try:
-            dss.append(open_output(p, load=True))
-        except (OSError, ValueError) as e:
-            raise InvalidInput(f"{p}: cannot read as netCDF: {e}") from e
+        dss.append(read_output(p))
         if not _has_cells(dss[-1]):
             kind = output_kind(dss[-1])
             what = ("it holds no beach diagnostics (count, mean_length over time, x)" if kind == "unknown"
@@ -74,24 +71,31 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+#: what an existing file ``beachsim export`` may replace without --overwrite looks like, by format: its first line
+#: (beachsim.beach.gis: ``cell_table``'s columns, ``json.dump(..., indent=1)`` of ``to_geojson``)
+EXPORTED = {"csv": lambda f: starts_with_line(f, "cell_id,x,", "lon,lat,cell_id,x,"),
+            "geojson": lambda f: starts_with_line(f, '{\n "type": "FeatureCollection",\n "beachsim": {')}
+
+
 def cmd_export(args) -> int:
     """A beach run's cells at one output time as GeoJSON or CSV (:mod:`beachsim.beach.gis`)."""
-    from beachsim.beach.gis import nearest_time_index, write_cells
+    from beachsim.beach.gis import nearest_time_index, to_geojson, write_cells
 
     p = open_checked(args.file)
-    check_netcdf(p)
-    with open_output(p) as ds:
-        ds.load()
+    ds = read_output(p)
     if not _has_cells(ds):
         raise InvalidInput(f"{p}: export takes the files of beach runs; this is a {output_kind(ds)} file")
     try:
         i = nearest_time_index(ds, args.time)
         t = float(ds.time.values[i])
-        out = Path(args.out) if args.out else p.with_name(f"{p.stem}_t{t:g}.{args.format}")
-        if out.is_dir():
-            raise InvalidInput(f"--out {str(out)!r} is a directory; give a file name")
-        write_cells(ds, out, args.format, t)
+        if args.format == "geojson":
+            to_geojson(ds, t)  # refuses a scene without geolocation before anything is written
     except ValueError as e:
         raise InvalidInput(f"{p}: {e}") from e
+    out = args.out if args.out is not None else str(p.with_name(f"{p.stem}_t{t:g}.{args.format}"))
+    # the output safety of a run: no links or non-files, never the input, another file only with --overwrite
+    paths = check_target(out, inputs=[p], overwrite=args.overwrite, is_output=EXPORTED[args.format],
+                         kind=f"{args.format} file written by 'beachsim export'")
+    write_text_file(paths, lambda tmp: write_cells(ds, tmp, args.format, t))
     print(f"wrote {out} ({ds.sizes['x']} cells at t = {t:g})")
     return EXIT_OK

@@ -7,7 +7,6 @@ tests a kind's name.
 """
 from __future__ import annotations
 
-import json
 import signal
 import sys
 import time
@@ -17,9 +16,10 @@ import matplotlib
 
 from beachsim.beach.engine.checkpoint import Checkpoint, ResumeError, read_attr
 from beachsim.beach.engine.output_files import OutputPaths, check_target
+from beachsim.beach.model import saved_scene
 from beachsim.beach.memory import available_memory, fmt_bytes
 from beachsim.cli import kinds  # noqa: F401 - registers the command line's complete scene kinds
-from beachsim.cli.commands import EXIT_ERROR, EXIT_OK, InvalidInput, check_writable, open_checked
+from beachsim.cli.commands import EXIT_ERROR, EXIT_OK, InvalidInput, check_directory, check_writable, open_checked
 from beachsim.cli.plugins import user_processes
 from beachsim.cli.progress import Progress, StopRequest
 from beachsim.cli.summary import run_summary, scene_summary
@@ -86,6 +86,9 @@ def cmd_run(args) -> int:
     check_writable(out)
     if args.plot:
         _check_title(sc)
+        # where the figures go, before the run (the same default as beachsim.plots.output.plot_file)
+        check_directory(args.figures or paths.target.parent / "figures",
+                        "--figures" if args.figures else "the folder of the --plot figures (give --figures DIR)")
     kw = _checkpoint_kw(args)
     progress = Progress(enabled=not args.quiet and sys.stderr.isatty())
     t0 = time.monotonic()
@@ -146,10 +149,11 @@ def _saved_config(paths) -> dict:
     for p in (paths.partial, paths.target):
         if p.is_file():
             try:
-                return json.loads(read_attr(p, "config_json"))
+                text = read_attr(p, "config_json")
             except ResumeError:
                 raise ResumeError(f"{p}: holds no scene yet (stopped before its first write) and there is no "
                                   f"checkpoint; give the scene with --scene SCENE (the run starts again)") from None
+            return saved_scene(p, text)
     raise ResumeError(f"{paths.target}: nothing to resume (no {paths.checkpoint.name}, {paths.partial.name} or "
                       f"{paths.target.name})")
 

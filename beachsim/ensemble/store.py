@@ -322,7 +322,7 @@ def check_out(out: str | os.PathLike, *, overwrite: bool = False) -> OutputPaths
     Parameters
     ----------
     out : path
-        ``X.nc`` or ``X.zarr``; not resolved (a link is refused, not followed).
+        ``X.nc`` or ``X.zarr`` (any other name is refused); not resolved (a link is refused, not followed).
     overwrite : bool
         Allow replacing an existing regular ``X.nc`` that is not an ensemble output.
 
@@ -338,6 +338,9 @@ def check_out(out: str | os.PathLike, *, overwrite: bool = False) -> OutputPaths
     out = Path(out)
     if out.suffix != ".nc":
         _check_store_dir(out, "--out")
+        if out.suffix != ".zarr":  # what the target is comes from its name: say so, not guess
+            raise OutputPathError(f"--out {str(out)!r}: an ensemble writes a zarr store or a netCDF file; give a "
+                                  "name ending in .zarr or .nc")
         return None
     paths = check_target(out, overwrite=overwrite, is_output=is_ensemble_netcdf, kind="beachsim ensemble output")
     _check_store_dir(work_store(out), "the ensemble's work store")
