@@ -1,0 +1,67 @@
+"""Stops the commands do not handle themselves end in one line too (issue 26, hostile-input corpus):
+Ctrl-C or SIGTERM during the start-up imports (``python -m beachsim`` and the console script, both
+:func:`beachsim.__main__.main`), and a stop while an ensemble's embedded cluster starts its workers."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_stop_during_the_start_up_imports_is_one_line_exit_1(sig):
+    # the command line's imports take seconds (numpy, numba, xarray, matplotlib): half a second in, they run
+    p = subprocess.Popen([sys.executable, "-m", "beachsim", "validate", "combined"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    time.sleep(0.5)
+    p.send_signal(sig)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 1, (p.returncode, err)
+    assert "Traceback" not in err and err.strip().splitlines() == [
+        "beachsim: aborted" + (": SIGTERM" if sig == signal.SIGTERM else "")], err
+    assert "valid" not in out  # stopped before the command ran
+
+
+def test_the_console_script_is_the_entry_that_catches_them():
+    import tomllib
+    from pathlib import Path
+
+    cfg = tomllib.loads((Path(__file__).resolve().parents[2] / "pyproject.toml").read_text())
+    assert cfg["project"]["scripts"]["beachsim"] == "beachsim.__main__:main"
+
+
+def test_a_stop_while_the_cluster_starts_leaves_nothing_for_distributed_to_fail_on(cli_run, tiny_scene,
+                                                                                    tmp_path, monkeypatch):
+    """A stop inside ``LocalCluster(...)`` leaves a half-made cluster that distributed's exit hook fails to
+    close, with a traceback after the command's one line; the command closes or drops it first."""
+    from distributed.deploy import spec
+
+    from beachsim import ensemble
+
+    class HalfMade:  # what a LocalCluster is when the stop lands while its workers start
+        shutdown_on_close = True
+        status = spec.Status.running
+        closes = 0
+
+        def close(self, timeout=None):
+            HalfMade.closes += 1
+            raise AssertionError("Status.init")  # distributed's assertion on a worker that never started
+
+    half = HalfMade()
+    spec.SpecCluster._instances.add(half)
+
+    def stopped_while_starting(*args, **kwargs):
+        raise KeyboardInterrupt("SIGTERM")
+
+    monkeypatch.setattr(ensemble, "run", stopped_while_starting)
+    try:
+        code, _, err = cli_run("ensemble", tiny_scene(), "--members", "1", "--out", tmp_path / "e.zarr", "--quiet")
+        assert code == 1 and len(err.strip().splitlines()) == 1 and "ensemble interrupted" in err, err
+        assert HalfMade.closes == 1
+        spec.close_clusters()  # distributed's exit hook: nothing left that it would fail on
+    finally:
+        spec.SpecCluster._instances.discard(half)
