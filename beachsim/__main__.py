@@ -5,7 +5,8 @@ xarray, matplotlib; about 10 s on a cold disk cache) are imported inside
 :func:`main`, so that Ctrl-C or SIGTERM during those imports, or at any time
 the command itself does not handle, ends with the one line ``beachsim:
 aborted`` and exit code 1, as a stop does later, and not with a traceback or
-a silent kill.
+a silent kill; a stop after the command has returned, while the interpreter
+exits, is ignored (the command's exit code stands).
 """
 import signal
 import sys
@@ -20,12 +21,33 @@ def _terminate(signum, _frame):
     raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
+def _ignore_stops() -> None:
+    """After the command: Ctrl-C and SIGTERM are ignored while the interpreter exits (about a second after an
+    ensemble). The work is done and its files are closed; a stop then would only turn the command's exit code
+    into a traceback from a library's exit hook, or, once Python has put the default handlers back, a kill
+    by the signal. A hung exit still ends with SIGKILL (or SIGQUIT)."""
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)
+
+
 def main(argv=None) -> int:
-    """Entry point of the ``beachsim`` console script and of ``python -m beachsim``; returns the exit code."""
+    """Entry point of the ``beachsim`` console script and of ``python -m beachsim``; returns the exit code.
+
+    The program's entry: it sets the process's SIGTERM handler (and ignores both stops once the command has
+    returned, :func:`_ignore_stops`). To run a command inside another program call
+    :func:`beachsim.cli.main`, which leaves the signals alone.
+    """
     try:
         signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not in the main thread: the signals are someone else's
-        pass
+        return _run(argv)
+    try:
+        return _run(argv)
+    finally:
+        _ignore_stops()
+
+
+def _run(argv) -> int:
     try:
         from beachsim.cli.app import main as cli_main
 

@@ -26,6 +26,16 @@ def test_a_stop_during_the_start_up_imports_is_one_line_exit_1(sig):
     assert "valid" not in out  # stopped before the command ran
 
 
+def test_a_stop_after_the_command_returned_leaves_its_exit_code():
+    """A SIGTERM while the interpreter exits (about a second after an ensemble, when Python has put the default
+    handler back) killed the process by the signal, hiding a completed command's exit code 0."""
+    code = ("import os, signal, sys; from beachsim.__main__ import main; code = main(['list']); "
+            "os.kill(os.getpid(), signal.SIGTERM); os.kill(os.getpid(), signal.SIGINT); print('exiting'); "
+            "sys.exit(code)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and p.stdout.rstrip().endswith("exiting") and p.stderr == "", (p.returncode, p.stderr)
+
+
 def test_the_console_script_is_the_entry_that_catches_them():
     import tomllib
     from pathlib import Path
