@@ -68,7 +68,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="beachsim", description="Pebble size and shape on shingle beaches "
-                                "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
+                "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
     p.add_argument("--version", action="version", version=f"beachsim {__version__}")
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -300,7 +300,8 @@ def _one_line_output(debug: bool, dask: bool):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``beachsim`` console script; returns the exit code."""
+    """Run one command in this process; returns the exit code (the ``beachsim`` console script and
+    ``python -m beachsim`` call it through :func:`beachsim.__main__.main`, which adds the start-up's stops)."""
     parser = build_parser()
     try:
         args, extra = parser.parse_known_args(argv)
