@@ -11,10 +11,11 @@
     beachsim list
     beachsim plot FILE.nc [--out DIR]
     beachsim compare A.nc B.nc [...] [--labels ...] [--out DIR]
-    beachsim export FILE.nc [--time T] [--format geojson|csv] [--out FILE]
+    beachsim export FILE.nc [--time T] [--format geojson|csv] [--out FILE] [--overwrite]
     beachsim paper-figures [--out DIR] [--only NAME ...] [--quick]
     beachsim schema [--experiment] [--process MODULE:CLASS] [--update-doc docs/scenarios.md]
-    beachsim sample FILE.nc --at x=X,t=T [--at ...] [--n N] [--seed S] [--out FILE.csv] [--plot] [--observed CSV]
+    beachsim sample FILE.nc --at x=X,t=T [--at ...] [--n N] [--seed S] [--out FILE.csv] [--overwrite] [--plot]
+                    [--observed CSV]
     beachsim calibrate SCENE --observed OBS --fit KEY=LO:HI [...] [--members M] [--seed S] [--workers W]
                        [--dashboard]
     beachsim pde --axes A1 A2 A3 (--abrader Z1 Z2 Z3 | --b B --c C) [...]
@@ -44,7 +45,7 @@ from beachsim import __version__
 from beachsim.beach import OutputPathError, ResumeError
 from beachsim.box.friction import friction_law_names
 from beachsim.cli import ensemble_command, field_commands, file_commands, paper_commands, scene_commands
-from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput
+from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput, close_half_made_clusters
 from beachsim.cli.plugins import ProcessSpecError
 from beachsim.config.keys import ConfigError
 from beachsim.ensemble.cluster import ClusterError
@@ -52,9 +53,22 @@ from beachsim.scenes import ScenarioError
 
 
 # ------------------------------------------------------------------ parser and main
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with the command line's one-line errors (exit 2, no usage text; issue 26).
+
+    ``add_subparsers`` makes the sub-commands' parsers of the same class, so
+    ``beachsim run --seed abc`` and ``beachsim frobnicate`` say it the same way.
+    """
+
+    def error(self, message: str):
+        where = f"see '{self.prog} --help'" + (" for the commands" if " " not in self.prog else "")
+        print(f"beachsim: invalid input: {' '.join(message.split())}; {where}", file=sys.stderr)
+        self.exit(EXIT_INVALID)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="beachsim", description="Pebble size and shape on shingle beaches "
-                                "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
+    p = _Parser(prog="beachsim", description="Pebble size and shape on shingle beaches "
+                "(Domokos & Gibbons box equations): run scenes, plot and compare outputs.")
     p.add_argument("--version", action="version", version=f"beachsim {__version__}")
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -150,6 +164,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--format", choices=["geojson", "csv"], default="geojson",
                     help="geojson (points at the cell centres; needs a geolocated scene) or csv (default geojson)")
     ex.add_argument("--out", help="output file (default: next to FILE, <stem>_t<T>.<format>)")
+    ex.add_argument("--overwrite", action="store_true", help="allow --out to be an existing file that 'beachsim "
+                    "export' did not write (never FILE.nc itself, a link or a non-file)")
     ex.set_defaults(func=file_commands.cmd_export)
 
     pf = sub.add_parser("paper-figures", help="regenerate the paper's figures")
@@ -183,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     sa.add_argument("--n", type=int, default=100, help="pebbles per station (default 100)")
     sa.add_argument("--seed", type=int, default=0, help="seed of the draw (default 0)")
     sa.add_argument("--out", help="CSV file (default <file>_sample.csv)")
+    sa.add_argument("--overwrite", action="store_true", help="allow --out to be an existing file that 'beachsim "
+                    "sample' did not write (never FILE.nc itself, a link or a non-file)")
     sa.add_argument("--plot", action="store_true", help="also the Zingg plane and size histograms (.png)")
     sa.add_argument("--observed", metavar="CSV", help="a field pebble CSV drawn side by side (implies --plot)")
     sa.set_defaults(func=field_commands.cmd_sample)
@@ -212,6 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--update-doc", metavar="FILE", help="rewrite the generated blocks of FILE "
                    "(docs/scenarios.md) from the schemas and the shipped scenes")
     s.set_defaults(func=scene_commands.cmd_schema)
+    p.set_defaults(commands=sub.choices)  # main: an unknown option is reported by its command's parser
     return p
 
 
@@ -281,11 +300,14 @@ def _one_line_output(debug: bool, dask: bool):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``beachsim`` console script; returns the exit code."""
+    """Run one command in this process; returns the exit code (the ``beachsim`` console script and
+    ``python -m beachsim`` call it through :func:`beachsim.__main__.main`, which adds the start-up's stops)."""
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # the command's parser says it, pointing to the command's --help
+            args.commands[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+    except SystemExit as e:  # argparse: --help/--version exit 0, bad arguments exit 2 (one line, _Parser)
         return int(e.code or 0)
     with _one_line_output(args.debug, args.command in DASK_COMMANDS):
         return _run(args)
@@ -301,6 +323,7 @@ def _run(args) -> int:
         print("beachsim: aborted" + (f": {' '.join(str(e).split())}" if str(e) else ""), file=sys.stderr)
         if args.debug:
             traceback.print_exc()
+        close_half_made_clusters()  # calibrate stopped while its cluster started
         return EXIT_ERROR
     except Exception as e:  # noqa: BLE001 - the CLI's one place that turns errors into exit codes
         code = EXIT_INVALID if _is_invalid_input(e) else EXIT_ERROR

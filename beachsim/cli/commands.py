@@ -13,9 +13,12 @@ the scene's kind object (:mod:`beachsim.cli.kinds`).
 from __future__ import annotations
 
 import os
+import sys
+import uuid
+from collections.abc import Callable
 from pathlib import Path
 
-from beachsim.beach.engine.cf import encode_dataset
+from beachsim.beach.engine.cf import encode_dataset, open_output
 from beachsim.beach.engine.output_files import lock_target, replace_target
 
 EXIT_OK, EXIT_ERROR, EXIT_INVALID = 0, 1, 2
@@ -43,6 +46,25 @@ def write_dataset(ds, paths) -> None:
         encode_dataset(ds).to_netcdf(paths.partial)
         if not int(ds.attrs.get("interrupted", 0)):
             replace_target(paths)
+
+
+def check_seed(seed: int | None, option: str = "--seed") -> None:
+    """InvalidInput unless ``seed`` (an option's root seed of numpy's SeedSequence) is in the range of a scene's
+    ``seed`` key (:data:`beachsim.beach.schema.BASE_SCHEMA`), so numpy never sees a negative or too large one."""
+    from beachsim.beach.schema import BASE_SCHEMA
+
+    key = BASE_SCHEMA["seed"]
+    if seed is not None and not key.lo <= seed <= key.hi:
+        raise InvalidInput(f"{option} {seed}: the seed must be an {key.allowed()}")
+
+
+def check_directory(path: str | os.PathLike, option: str = "--out") -> None:
+    """InvalidInput when ``path``, the directory an option names, exists and is not one (a file, a link to a
+    file, a device): found before any work, not when the first file is written into it."""
+    p = Path(path)
+    if os.path.lexists(p) and not p.is_dir():
+        raise InvalidInput(f"{option} {str(p)!r} exists and is not a directory; give a directory (it is made "
+                           "when missing)")
 
 
 def check_writable(target: str | os.PathLike, option: str = "--out") -> None:
@@ -75,6 +97,28 @@ def write_failure(e: BaseException, paths) -> str | None:
     return None
 
 
+def close_half_made_clusters() -> None:
+    """Close, quietly, the embedded dask clusters a stop left open (after Ctrl-C or SIGTERM).
+
+    A stop while ``LocalCluster`` starts its workers leaves a cluster that was
+    never entered, so never closed; distributed's exit hook
+    (``distributed.deploy.spec.close_clusters``) then fails on it with a
+    traceback (an assertion on a worker that never started), breaking the
+    one-line rule. A cluster that does not close is left out of that hook:
+    its processes end with this one.
+    """
+    spec = sys.modules.get("distributed.deploy.spec")
+    if spec is None:  # distributed was never imported: no cluster
+        return
+    for cluster in list(spec.SpecCluster._instances):
+        if getattr(cluster, "status", spec.Status.closed) == spec.Status.closed:
+            continue
+        try:
+            cluster.close(timeout=10)
+        except Exception:  # noqa: BLE001 - half made: whatever it says, the process is ending
+            cluster.shutdown_on_close = False
+
+
 def open_checked(path: str) -> Path:
     """``path`` as a Path; :class:`InvalidInput` naming it when it is not a file."""
     p = Path(path)
@@ -90,6 +134,48 @@ def check_netcdf(p: Path) -> None:
     if not (head[:3] == b"CDF" or head == b"\x89HDF\r\n\x1a\n"):
         raise InvalidInput(f"{p}: not a netCDF file (expected a file written by 'beachsim run' or "
                            "'beachsim pde')")
+
+
+def read_output(p: Path):
+    """The beachsim netCDF file ``p`` loaded (:func:`beachsim.beach.open_output`); :class:`InvalidInput` naming
+    it when it is not one or does not read (truncated, damaged): ``plot``, ``compare``, ``export`` and
+    ``sample`` refuse a bad file the same way."""
+    check_netcdf(p)
+    try:
+        return open_output(p, load=True)
+    except (OSError, RuntimeError, ValueError) as e:  # netCDF4's "NetCDF: HDF error" is an OSError
+        raise InvalidInput(f"{p}: cannot read as netCDF ({' '.join(str(e).split())[:160]}); is it a complete "
+                           "file written by 'beachsim run'?") from None
+
+
+def starts_with_line(p: Path, *firsts: str) -> bool:
+    """Whether the first line of the file ``p`` starts with one of ``firsts`` (how a command recognises a
+    text file it wrote, which it may replace without ``--overwrite``)."""
+    try:
+        with open(p, "rb") as f:
+            head = f.read(4096).decode("utf-8", errors="replace")
+    except OSError:
+        return False
+    return any(head.startswith(s) for s in firsts)
+
+
+def write_text_file(paths, write: Callable[[Path], None]) -> None:
+    """Write a text output (CSV, GeoJSON) with the output safety of a run, given its checked paths
+    (:func:`beachsim.beach.engine.output_files.check_target`): under the target's lock, ``write(tmp)`` fills a
+    temporary file beside the target, which is then renamed over it (atomic on one file system). A failed or
+    interrupted write leaves the earlier file untouched and no temporary file; a link is replaced, never
+    written through."""
+    target = paths.target
+    with lock_target(paths):
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.{uuid.uuid4().hex[:8]}.tmp")
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666))  # mode from umask
+        try:
+            write(tmp)
+            os.replace(tmp, target)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
 
 
 # the names other modules of the command line used before the split (field_commands imports this one)
