@@ -11,10 +11,15 @@ from beachsim.scenes import ScenarioError, load_scene
 HUGE = "1" * (sys.get_int_max_str_digits() + 700)
 
 
-def test_a_huge_integer_in_a_scene_file_names_the_file(tmp_path):
+def test_a_huge_integer_in_a_scene_file_names_the_file_line_and_key(tmp_path):
     s = tmp_path / "s.toml"
     s.write_text(f'processes = ["transport"]\nseed = {HUGE}\n')
-    with pytest.raises(ScenarioError, match=f"{s}: an integer of more than {sys.get_int_max_str_digits()} digits"):
+    with pytest.raises(ScenarioError, match=f"{s}: line 2: seed: an integer of more than "
+                                            f"{sys.get_int_max_str_digits()} digits") as e:
+        load_scene(s)
+    assert len(str(e.value)) < 300  # the digits are not repeated
+    s.write_text(f'processes = ["transport"]\n[domain]\nn_cells = [1, {HUGE}]\n')
+    with pytest.raises(ScenarioError, match=f"{s}: line 3: domain.n_cells: an integer of more than"):
         load_scene(s)
 
 
