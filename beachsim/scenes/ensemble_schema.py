@@ -198,8 +198,8 @@ def check_runs(sweep: dict, members: int, source: str) -> None:
     shape = " x ".join(f"{n} ({k})" for k, n in zip(sweep, sizes))
     key = "ensemble.sweep" if cases > 1 else "ensemble.members"
     what = f"{shape} = {cases} case(s) x {members} member(s)" if sweep else f"{members} members"
-    raise ConfigError(source, key, f"{what} = {cases * members} runs; allowed: at most {MAX_RUNS} runs per "
-                      f"ensemble ({_BEYOND})")
+    raise ConfigError(source, key, f"{what} = {cases * members} runs (the scene's and the command line's "
+                      f"--sweep and --members); allowed: at most {MAX_RUNS} runs per ensemble ({_BEYOND})")
 
 
 def set_dotted(raw: dict, key: str, value) -> dict:

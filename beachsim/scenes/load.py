@@ -204,6 +204,9 @@ def resolve_paths(raw: dict, base: Path, processes: dict | None = None) -> dict:
         for k, decl in keys.items():
             v = raw[sec].get(k)
             if decl.unit == "path" and isinstance(v, str) and v:
+                if "\0" in v:  # os.stat would raise "embedded null byte", naming nothing
+                    raise ScenarioError(f"{sec}.{k}: the path holds a NUL character, which no file name may "
+                                        "hold; give the file's name")
                 raw[sec][k] = os.path.join(base, v)  # an absolute v stays as it is
     return raw
 
