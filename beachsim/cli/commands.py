@@ -110,8 +110,12 @@ def close_half_made_clusters() -> None:
     spec = sys.modules.get("distributed.deploy.spec")
     if spec is None:  # distributed was never imported: no cluster
         return
+    # only clusters that never reached "running": one that runs belongs to someone (a notebook or the test
+    # session calling the command line in its process) and closes with its own ``with`` block
+    half_made = {getattr(spec.Status, n) for n in ("undefined", "created", "init", "starting", "failed")
+                 if hasattr(spec.Status, n)}
     for cluster in list(spec.SpecCluster._instances):
-        if getattr(cluster, "status", spec.Status.closed) == spec.Status.closed:
+        if getattr(cluster, "status", spec.Status.closed) not in half_made:
             continue
         try:
             cluster.close(timeout=10)
