@@ -45,7 +45,8 @@ from beachsim import __version__
 from beachsim.beach import OutputPathError, ResumeError
 from beachsim.box.friction import friction_law_names
 from beachsim.cli import ensemble_command, field_commands, file_commands, paper_commands, scene_commands
-from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput, close_half_made_clusters
+from beachsim.cli.commands import EXIT_ERROR, EXIT_INVALID, InvalidInput, close_half_made_clusters, \
+    running_clusters
 from beachsim.cli.plugins import ProcessSpecError
 from beachsim.config.keys import ConfigError
 from beachsim.ensemble.cluster import ClusterError
@@ -314,6 +315,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
+    before = running_clusters()  # a stop closes only the clusters this command made
     try:
         return args.func(args)
     except BrokenPipeError:  # output piped into e.g. head: not an error worth a message
@@ -323,7 +325,7 @@ def _run(args) -> int:
         print("beachsim: aborted" + (f": {' '.join(str(e).split())}" if str(e) else ""), file=sys.stderr)
         if args.debug:
             traceback.print_exc()
-        close_half_made_clusters()  # calibrate stopped while its cluster started
+        close_half_made_clusters(before)  # calibrate stopped while its cluster started
         return EXIT_ERROR
     except Exception as e:  # noqa: BLE001 - the CLI's one place that turns errors into exit codes
         code = EXIT_INVALID if _is_invalid_input(e) else EXIT_ERROR

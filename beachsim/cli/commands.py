@@ -97,7 +97,13 @@ def write_failure(e: BaseException, paths) -> str | None:
     return None
 
 
-def close_half_made_clusters() -> None:
+def running_clusters() -> set:
+    """The embedded dask clusters of this process now (call before a command that may start one)."""
+    spec = sys.modules.get("distributed.deploy.spec")
+    return set(spec.SpecCluster._instances) if spec is not None else set()
+
+
+def close_half_made_clusters(before: set = frozenset()) -> None:
     """Close, quietly, the embedded dask clusters a stop left open (after Ctrl-C or SIGTERM).
 
     A stop while ``LocalCluster`` starts its workers leaves a cluster that was
@@ -105,17 +111,16 @@ def close_half_made_clusters() -> None:
     (``distributed.deploy.spec.close_clusters``) then fails on it with a
     traceback (an assertion on a worker that never started), breaking the
     one-line rule. A cluster that does not close is left out of that hook:
-    its processes end with this one.
+    its processes end with this one. Only clusters made since ``before``
+    (:func:`running_clusters` when the command started) are touched: one that
+    was there belongs to the caller (a notebook, or a test session running
+    the command line in its process).
     """
     spec = sys.modules.get("distributed.deploy.spec")
     if spec is None:  # distributed was never imported: no cluster
         return
-    # only clusters that never reached "running": one that runs belongs to someone (a notebook or the test
-    # session calling the command line in its process) and closes with its own ``with`` block
-    half_made = {getattr(spec.Status, n) for n in ("undefined", "created", "init", "starting", "failed")
-                 if hasattr(spec.Status, n)}
     for cluster in list(spec.SpecCluster._instances):
-        if getattr(cluster, "status", spec.Status.closed) not in half_made:
+        if cluster in before or getattr(cluster, "status", spec.Status.closed) == spec.Status.closed:
             continue
         try:
             cluster.close(timeout=10)

@@ -7,7 +7,8 @@ import time
 from pathlib import Path
 
 from beachsim import ensemble
-from beachsim.cli.commands import EXIT_ERROR, EXIT_MEMBERS_FAILED, EXIT_OK, InvalidInput, close_half_made_clusters
+from beachsim.cli.commands import EXIT_ERROR, EXIT_MEMBERS_FAILED, EXIT_OK, InvalidInput, close_half_made_clusters, \
+    running_clusters
 from beachsim.cli.plugins import user_processes
 from beachsim.cli.progress import Progress
 from beachsim.ensemble.store import check_out
@@ -38,6 +39,7 @@ def cmd_ensemble(args) -> int:
         signal.signal(signal.SIGTERM, _raise_interrupt)
     except ValueError:  # not in the main thread
         old = {}
+    before = running_clusters()  # a stop closes only the cluster this command made
     try:
         ds = ensemble.run(plan.scene, members=plan.members, sweep=plan.sweep, out=out,
                           scheduler=args.scheduler, workers=args.workers, processes=procs,
@@ -47,7 +49,7 @@ def cmd_ensemble(args) -> int:
         raise InvalidInput(str(e)) from e
     except KeyboardInterrupt:
         progress.close()
-        close_half_made_clusters()  # a stop while the cluster started: no traceback at exit
+        close_half_made_clusters(before)  # a stop while the cluster started: no traceback at exit
         print(f"beachsim: ensemble interrupted; {out} marks the finished members (member_status); run the same "
               "command again to run only the missing ones", file=sys.stderr)
         return EXIT_ERROR

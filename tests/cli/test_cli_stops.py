@@ -62,16 +62,27 @@ def test_a_stop_while_the_cluster_starts_leaves_nothing_for_distributed_to_fail_
             raise AssertionError("Status.init")  # distributed's assertion on a worker that never started
 
     half = HalfMade()
-    spec.SpecCluster._instances.add(half)
+
+    class Running(HalfMade):  # the caller's cluster (a notebook, the test session): left to its owner
+        status = spec.Status.running
+        closed_by_command = 0
+
+        def close(self, timeout=None):
+            Running.closed_by_command += 1
+
+    other = Running()
+    spec.SpecCluster._instances.add(other)
 
     def stopped_while_starting(*args, **kwargs):
+        spec.SpecCluster._instances.add(half)  # made by the command, then the stop lands
         raise KeyboardInterrupt("SIGTERM")
 
     monkeypatch.setattr(ensemble, "run", stopped_while_starting)
     try:
         code, _, err = cli_run("ensemble", tiny_scene(), "--members", "1", "--out", tmp_path / "e.zarr", "--quiet")
         assert code == 1 and len(err.strip().splitlines()) == 1 and "ensemble interrupted" in err, err
-        assert HalfMade.closes == 1
+        assert HalfMade.closes == 1 and Running.closed_by_command == 0
         spec.close_clusters()  # distributed's exit hook: nothing left that it would fail on
     finally:
         spec.SpecCluster._instances.discard(half)
+        spec.SpecCluster._instances.discard(other)
