@@ -15,8 +15,13 @@ import pytest
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_stop_during_the_start_up_imports_is_one_line_exit_1(sig):
     # the command line's imports take seconds (numpy, numba, xarray, matplotlib): half a second in, they run
+    def default_signals():  # as a shell starts it: an ignored signal of the test process is not inherited
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, signal.SIG_DFL)
+
     p = subprocess.Popen([sys.executable, "-m", "beachsim", "validate", "combined"], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+                         stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"},
+                         preexec_fn=default_signals)
     time.sleep(0.5)
     p.send_signal(sig)
     out, err = p.communicate(timeout=120)
@@ -82,7 +87,9 @@ def test_a_stop_while_the_cluster_starts_leaves_nothing_for_distributed_to_fail_
         code, _, err = cli_run("ensemble", tiny_scene(), "--members", "1", "--out", tmp_path / "e.zarr", "--quiet")
         assert code == 1 and len(err.strip().splitlines()) == 1 and "ensemble interrupted" in err, err
         assert HalfMade.closes == 1 and Running.closed_by_command == 0
-        spec.close_clusters()  # distributed's exit hook: nothing left that it would fail on
+        # distributed's exit hook (spec.close_clusters) closes only clusters with shutdown_on_close: the half-made
+        # one is dropped from it. (Not called here: it would close the test session's own cluster too.)
+        assert half.shutdown_on_close is False and other.shutdown_on_close is True
     finally:
         spec.SpecCluster._instances.discard(half)
         spec.SpecCluster._instances.discard(other)
