@@ -136,3 +136,13 @@ def sigkill(proc, ready) -> int:
         if proc.poll() is None:
             proc.kill()
             proc.wait(timeout=30)
+
+
+def stop_after(k: int):
+    """A stop request (``Beach.run(stop=...)``) that turns true after ``k`` steps have run."""
+    n = {"k": 0}
+
+    def stop():
+        n["k"] += 1
+        return n["k"] > k
+    return stop

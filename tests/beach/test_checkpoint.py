@@ -17,7 +17,7 @@ from beachsim.beach import Beach, ResumeError, resume
 from beachsim.beach.engine import checkpoint as ck_mod
 from beachsim.beach.engine.output_files import OutputPaths
 from beachsim.beach.engine.state import PebbleState
-from testkit import FRICTION10, TINY_BEACH, assert_same_data, scene, sigkill
+from testkit import FRICTION10, TINY_BEACH, assert_same_data, scene, sigkill, stop_after
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,15 +32,6 @@ def _scene(procs=("transport", "abrasion", "friction", "supply", "export"), **ov
     return scene(cfg, **over)
 
 
-def _stop_after(k):
-    n = {"k": 0}
-
-    def stop():
-        n["k"] += 1
-        return n["k"] > k
-    return stop
-
-
 @pytest.mark.parametrize("procs, over, stop_at", [
     (("transport", "abrasion", "friction", "supply", "export"), {}, 17),
     (("transport", "abrasion", "friction", "supply", "export"), {}, 5),  # at an output time
@@ -51,7 +42,7 @@ def test_stopped_run_resumes_to_the_same_data(tmp_path, procs, over, stop_at):
     cfg = _scene(procs, **over)
     ref = Beach(cfg).run(tmp_path / "ref.nc")
     out = tmp_path / "run.nc"
-    part = Beach(cfg).run(out, stop=_stop_after(stop_at), checkpoint_seconds=None)
+    part = Beach(cfg).run(out, stop=stop_after(stop_at), checkpoint_seconds=None)
     assert part.attrs["run_status"] == "interrupted" and not out.exists()
     assert OutputPaths(out).checkpoint.is_file()  # written when stopped, whatever the interval
     ds = resume(out)
@@ -65,9 +56,9 @@ def test_resume_twice_and_from_periodic_checkpoints(tmp_path):
     cfg = _scene()
     ref = Beach(cfg).run()
     out = tmp_path / "run.nc"
-    Beach(cfg).run(out, stop=_stop_after(8), checkpoint_outputs=1)
+    Beach(cfg).run(out, stop=stop_after(8), checkpoint_outputs=1)
     b = Beach(cfg)
-    b.resume(out, stop=_stop_after(9), checkpoint_outputs=1)
+    b.resume(out, stop=stop_after(9), checkpoint_outputs=1)
     assert b.checkpoints.written >= 1
     assert_same_data(ref, resume(out))
 
@@ -95,7 +86,7 @@ def test_short_run_without_checkpoint_extends_by_running_again(tmp_path):
 def test_resume_refuses_another_scene_code_or_an_earlier_end(tmp_path, monkeypatch):
     cfg = _scene()
     out = tmp_path / "run.nc"
-    Beach(cfg).run(out, stop=_stop_after(12))
+    Beach(cfg).run(out, stop=stop_after(12))
     with pytest.raises(ResumeError, match=r"abrasion.rate: the scene differs .*--force"):
         Beach(_scene(abrasion={"rate": 2.0})).resume(out)
     with pytest.raises(ResumeError, match="after time.t_end"):
@@ -211,7 +202,7 @@ def test_damaged_records_are_detected_and_the_run_starts_again(tmp_path):
     ref = Beach(cfg).run()
     out = tmp_path / "run.nc"
     paths = OutputPaths(out)
-    Beach(cfg).run(out, stop=_stop_after(17))
+    Beach(cfg).run(out, stop=stop_after(17))
     with netCDF4.Dataset(paths.partial, "a") as nc:  # what a kill mid-write can leave in an HDF5 file
         nc.variables["pebble_id"][3] = -7
     b = Beach(cfg)
@@ -219,7 +210,7 @@ def test_damaged_records_are_detected_and_the_run_starts_again(tmp_path):
     assert b.resumed_from == 17 and not paths.journal.exists()
     assert_same_data(ref, ds)
 
-    Beach(cfg).run(out, stop=_stop_after(17))
+    Beach(cfg).run(out, stop=stop_after(17))
     raw = bytearray(paths.journal.read_bytes())
     raw[len(raw) // 2] ^= 0xFF  # a damaged journal too: detected by the digests, the run starts again
     paths.journal.write_bytes(bytes(raw))
@@ -233,7 +224,7 @@ def test_damaged_records_are_detected_and_the_run_starts_again(tmp_path):
 def test_clean_resume_starts_at_the_checkpoint(tmp_path):
     cfg = _scene()
     out = tmp_path / "run.nc"
-    Beach(cfg).run(out, stop=_stop_after(17))
+    Beach(cfg).run(out, stop=stop_after(17))
     b = Beach(cfg)
     b.resume(out)
     assert b.resumed_from == 17
@@ -242,7 +233,7 @@ def test_clean_resume_starts_at_the_checkpoint(tmp_path):
 def test_forced_resume_uses_the_new_coefficients_and_keeps_the_counters(tmp_path):
     cfg = _scene()
     out = tmp_path / "run.nc"
-    Beach(cfg).run(out, stop=_stop_after(17))
+    Beach(cfg).run(out, stop=stop_after(17))
     other = _scene(friction={"law": "friction10", "fixed_point": [0.45, 0.75]})
     b = Beach(other)
     ds = b.resume(out, force=True)
@@ -250,7 +241,7 @@ def test_forced_resume_uses_the_new_coefficients_and_keeps_the_counters(tmp_path
     fresh.run(tmp_path / "fresh.nc", stop=lambda: True)
     got, want = b._driver.processes["abrasion"], fresh._driver.processes["abrasion"]
     assert got.inputs["friction"] == want.inputs["friction"] and want.inputs["friction"][1:] != (0.0, 0.0)
-    assert ds.attrs["abrasion_pairs"] > Beach(cfg).run(tmp_path / "short.nc", stop=_stop_after(17)).attrs[
+    assert ds.attrs["abrasion_pairs"] > Beach(cfg).run(tmp_path / "short.nc", stop=stop_after(17)).attrs[
         "abrasion_pairs"]
 
 
@@ -273,6 +264,6 @@ def test_issue16_processes_resume_to_the_same_data(tmp_path, extra):
     cfg = _scene(procs, **over)
     ref = Beach(cfg).run(tmp_path / "ref.nc")
     out = tmp_path / "run.nc"
-    part = Beach(cfg).run(out, stop=_stop_after(17), checkpoint_seconds=None)
+    part = Beach(cfg).run(out, stop=stop_after(17), checkpoint_seconds=None)
     assert part.attrs["run_status"] == "interrupted"
     assert_same_data(ref, resume(out))

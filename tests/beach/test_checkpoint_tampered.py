@@ -14,23 +14,18 @@ import pytest
 from beachsim.beach import Beach, ResumeError, resume
 from beachsim.beach.engine import checkpoint as ck_mod
 from beachsim.beach.engine.output_files import OutputPaths
-from testkit import DROP, TINY_BEACH, assert_same_data, scene
+from testkit import DROP, TINY_BEACH, assert_same_data, scene, stop_after
 
 CFG = scene(TINY_BEACH, title="tampered", seed=6, processes=["transport", "abrasion", "supply"],
             supply={"rate": 300.0}, domain={"length": 6.0, "n_cells": 3}, initial={"count": 150},
             time={"t_end": 0.2}, output={"length_bins": 4, "shape_bins": 4, "snapshot_times": DROP})
 
 
-def _stop_after(k):
-    n = {"k": 0}
-    return lambda: (n.__setitem__("k", n["k"] + 1) or n["k"] > k)
-
-
 @pytest.fixture
 def stopped(tmp_path):
     """A run of CFG stopped after 7 steps: its target path, and its checkpoint's arrays and metadata."""
     out = tmp_path / "run.nc"
-    Beach(CFG).run(out, stop=_stop_after(7), checkpoint_seconds=None)
+    Beach(CFG).run(out, stop=stop_after(7), checkpoint_seconds=None)
     ck = ck_mod.Checkpoint(OutputPaths(out).checkpoint)
     return out, dict(ck.arrays), ck.meta
 
@@ -112,12 +107,12 @@ def test_another_runs_checkpoint_beside_the_output_is_refused(tmp_path, stopped)
     out, _, _ = stopped
     other = tmp_path / "other" / "run.nc"
     other.parent.mkdir()
-    Beach(scene(CFG, seed=7)).run(other, stop=_stop_after(4), checkpoint_seconds=None)
+    Beach(scene(CFG, seed=7)).run(other, stop=stop_after(4), checkpoint_seconds=None)
     OutputPaths(out).checkpoint.write_bytes(OutputPaths(other).checkpoint.read_bytes())
     with pytest.raises(ResumeError, match="run.checkpoint.npz: it was written by run [0-9a-f]+, .* by run "):
         resume(out)
     # the same scene's checkpoint from another run is another run's too
-    Beach(CFG).run(other, stop=_stop_after(4), checkpoint_seconds=None)
+    Beach(CFG).run(other, stop=stop_after(4), checkpoint_seconds=None)
     OutputPaths(out).checkpoint.write_bytes(OutputPaths(other).checkpoint.read_bytes())
     with pytest.raises(ResumeError, match="it was written by run"):
         resume(out)

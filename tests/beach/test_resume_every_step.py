@@ -7,22 +7,13 @@ import pytest
 from beachsim.beach import Beach, resume
 from beachsim.beach.engine.driver import Driver
 from beachsim.beach.engine.output_files import OutputPaths
-from testkit import SMALL_BEACH, assert_same_data, scene
+from testkit import SMALL_BEACH, assert_same_data, scene, stop_after
 
 #: 9 steps, output every 2 (so the last step is an output off the grid) and snapshots at 0, between
 #: outputs and at the end: every kind of record a stop can fall next to
 CFG = scene(SMALL_BEACH, title="every step", initial={"count": 120}, supply={"rate": 300.0},
             processes=["transport", "abrasion", "supply"],
             time={"t_end": 0.09, "output_every": 2}, output={"snapshot_times": [0.0, 0.03, 0.09]})
-
-
-def _stop_after(k):
-    n = {"k": 0}
-
-    def stop():
-        n["k"] += 1
-        return n["k"] > k
-    return stop
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +24,7 @@ def straight():
 @pytest.mark.parametrize("k", range(Driver.steps_of(Beach(CFG).config)))
 def test_a_stop_after_any_step_resumes_to_a_straight_run(tmp_path, straight, k):
     out = tmp_path / "run.nc"
-    part = Beach(CFG).run(out, stop=_stop_after(k), checkpoint_seconds=None, load=True)
+    part = Beach(CFG).run(out, stop=stop_after(k), checkpoint_seconds=None, load=True)
     assert part.attrs["run_status"] == "interrupted" and part.attrs["steps_done"] == k
     assert part.sizes["time"] == Driver.records_through(k, 2, 9)
     assert OutputPaths(out).checkpoint.is_file()
@@ -51,7 +42,7 @@ def test_records_through_counts_the_records_of_a_run():
 
 def test_a_writer_that_does_not_hold_the_records_of_the_step_is_refused(tmp_path):
     b = Beach(CFG)
-    b.run(tmp_path / "a.nc", stop=_stop_after(3), checkpoint_seconds=None)
+    b.run(tmp_path / "a.nc", stop=stop_after(3), checkpoint_seconds=None)
     from beachsim.beach.engine.writer import MemoryWriter
 
     class Short(MemoryWriter):
