@@ -29,8 +29,8 @@ CASES = runner.load_cases()
 FULL = os.environ.get("BEACHSIM_CORPUS") == "all"
 #: one case in N of each kind runs in ``make test``: the schema matrix (about 2400 cases of 0.15 s),
 #: the written bad inputs (about 360 of 0.15 s) and the other areas (about 210 of 3 s, many start a
-#: fresh ``python -m beachsim`` or wait for a signal); about 60 s together
-SAMPLE_EVERY = {"matrix": 40, "bad_inputs": 4, "other": 16}
+#: fresh ``python -m beachsim`` or wait for a signal); about 40 s together
+SAMPLE_EVERY = {"matrix": 40, "bad_inputs": 4, "other": 48}
 
 
 #: the first case of every area is in the sample too, so each area runs in make test
