@@ -61,7 +61,7 @@ def test_a_sand_threshold_the_pair_rates_cannot_reach_is_refused(sand):
 
 
 def test_the_smallest_sand_threshold_is_allowed_and_below_it_refused():
-    from beachsim.beach.processes.abrasion import largest_half_axis, smallest_sand_threshold
+    from beachsim.beach.processes.rate_range import largest_half_axis, smallest_sand_threshold
 
     c = validate_config(_tiny(), "s")
     s_min = smallest_sand_threshold(largest_half_axis(c))
@@ -90,7 +90,7 @@ def test_an_erodibility_ratio_beyond_float64_is_refused(erodibility):
 
 
 def test_the_erodibility_bound_is_the_named_one():
-    from beachsim.beach.processes.abrasion import largest_half_axis, smallest_sand_threshold
+    from beachsim.beach.processes.rate_range import largest_half_axis, smallest_sand_threshold
 
     c = validate_config(_tiny(), "s")
     s_min = smallest_sand_threshold(largest_half_axis(c))

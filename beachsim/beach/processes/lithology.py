@@ -28,7 +28,7 @@ import numpy as np
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, PebbleState, pebble_volume
 from beachsim.beach.engine.variables import Output, Variable
-from beachsim.beach.processes.abrasion import largest_half_axis, rate_overflow_log
+from beachsim.beach.processes.rate_range import largest_half_axis, rate_overflow_log
 from beachsim.config.keys import ConfigError, Key
 
 #: most lithologies a scene may declare (the per-pebble index is one byte)
