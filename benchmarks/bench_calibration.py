@@ -1,18 +1,21 @@
 """Wall time of the calibration twin experiments with 1 and 2 dask workers (issue 15).
 
 The twin experiments of ``tests/calibration/test_twins.py`` (observations
-from one seed, recovered with other seeds), each calibrated on an embedded
-``LocalCluster`` of 1 and then 2 worker processes (one thread each). The
-cluster is started before the clock starts (its start-up, ~2-5 s, is not
-part of a fit); the first fit on a fresh cluster includes the workers'
-imports and loading the numba cache, so each case is run once to warm the
-workers and then timed. Run: ``python -m benchmarks.bench_calibration``.
+from one seed, recovered with other seeds), each calibrated with both
+optimisers on an embedded ``LocalCluster`` of 1 and one of 2 worker processes
+(one thread each), both open and the fits alternated between them (issue 27:
+2 workers at least 1.6x one). The clusters are started before the clock
+starts (their start-up, ~2-5 s, is not part of a fit); the first fit on a
+fresh cluster includes the workers' imports and loading the numba cache, so
+each cluster fits once to warm its workers before anything is timed. Run:
+``python -m benchmarks.bench_calibration [--quick]``.
 
 ``--z``: instead, the friction twin over several independent observation
 seeds, and the z-scores ``(estimate - truth) / sigma`` (is sigma right?).
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -23,6 +26,7 @@ sys.path.insert(0, str(ROOT / "tests" / "calibration"))
 import twins  # noqa: E402
 
 from beachsim.calibration import calibrate  # noqa: E402
+from benchmarks.run_all import cpu_name  # noqa: E402
 from beachsim.ensemble import open_client  # noqa: E402
 from beachsim.observations import Targets, size_profile_of  # noqa: E402
 
@@ -45,24 +49,95 @@ def _cases():
            {"transport.restoring_rate": twins.K_TRUE, "friction.nu_s": twins.NU_TRUE[0]})
 
 
+def _noop(x):
+    return x
+
+
+def _round_trip(client, repeat: int = 30) -> float:
+    """Median wall time (s) of one round of two trivial tasks on ``client``: what each batch of candidates
+    pays before and after its members run (submission, scheduling, the results' return)."""
+    import statistics
+
+    times = []
+    for k in range(repeat):
+        t0 = time.perf_counter()
+        client.gather([client.submit(_noop, (k, j), pure=False) for j in range(2)])
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def _cpu(client) -> tuple[float, float, float]:
+    """CPU seconds so far of this process's main thread, of its other threads, and of ``client``'s workers."""
+    import psutil
+
+    me = psutil.Process()
+    t = me.cpu_times()
+    main = time.thread_time()
+    pids = client.run(os.getpid).values()
+    work = sum(sum(psutil.Process(p).cpu_times()[:2]) for p in pids)
+    return main, t.user + t.system - main, work
+
+
 def run(quick: bool = False) -> str:
+    """Each case and optimiser fitted on a 1-worker and a 2-worker cluster, both open, the fits alternated
+    (1, 2, 1, 2, ...: the host's speed drifts by up to 1.5x within minutes on this machine, so the two
+    worker counts are compared on neighbouring fits); the speed-up is the median of the neighbouring
+    pairs' ratios."""
+    import statistics
+
     cases = list(_cases())
+    optimizers = ("nelder-mead", "cma")
+    repeat = 1 if quick else 3
     if quick:
         cases = cases[:1]
     rows = []
-    for workers in (1, 2):
-        with open_client(workers=workers) as c:
-            calibrate(cases[0][1], cases[0][2], cases[0][3], members=2, seed=7, client=c)  # warm the workers
-            for name, scene, obs, fit, truth in cases:
-                t0 = time.perf_counter()
-                r = calibrate(scene, obs, fit, members=2, seed=7, client=c)
-                wall = time.perf_counter() - t0
-                got = "; ".join(f"{k.split('.')[-1]} = {r.values[k]:.3f} +- {r.std[k]:.3f} (true {v:.3f})"
-                                for k, v in truth.items())
-                rows.append((name, workers, r.n_runs, wall, got))
+    with open_client(workers=1) as c1, open_client(workers=2) as c2:
+        clients = {1: c1, 2: c2}
+        for c in clients.values():  # warm the workers (imports, numba cache)
+            calibrate(cases[0][1], cases[0][2], cases[0][3], members=2, seed=7, client=c)
+        latency = _round_trip(c2)
+        for name, scene, obs, fit, truth in cases:
+            for opt in optimizers:
+                walls = {1: [], 2: []}
+                got = {}
+                cpu = []
+                for _ in range(repeat):
+                    for w, c in clients.items():
+                        before = _cpu(c)
+                        t0 = time.perf_counter()
+                        r = calibrate(scene, obs, fit, members=2, seed=7, client=c, optimizer=opt)
+                        walls[w].append(time.perf_counter() - t0)
+                        if w == 2:
+                            cpu.append([b - a for a, b in zip(before, _cpu(c))])
+                        got[w] = (r.n_runs, "; ".join(f"{k.split('.')[-1]} = {r.values[k]:.3f} +- {r.std[k]:.3f} "
+                                                      f"(true {v:.3f})" for k, v in truth.items()))
+                if got[1] != got[2]:
+                    raise RuntimeError(f"{name}, {opt}: 1 and 2 workers gave different fits: {got}")
+                ratio = statistics.median(a / b for a, b in zip(walls[1], walls[2]))
+                main, other, work = (statistics.median(x) for x in zip(*cpu))
+                floor = main + (work + other) / 2.0  # the main thread serial, the rest spread over 2 cores
+                rows.append((name, opt, got[1][0], statistics.median(walls[1]), statistics.median(walls[2]), ratio,
+                             main, other, work, statistics.median(walls[1]) / floor, got[1][1]))
     out = ["## Calibration twin experiments: 1 and 2 workers", "",
-           "| case | workers | beach runs | wall time (s) | recovered |", "|---|---|---|---|---|"]
-    out += [f"| {n} | {w} | {k} | {t:.1f} | {g} |" for n, w, k, t, g in rows]
+           f"CPU: {cpu_name()}. Each fit ran {repeat} time(s) on a 1-worker and on a 2-worker embedded cluster (both "
+           "open, the fits alternated); wall time: the median; speed-up: the median of the neighbouring fits' "
+           "ratios. The two worker counts give the same fit (checked). Nelder-Mead evaluates one candidate (its "
+           "2 members) per batch, CMA-ES a generation of candidates per batch. A batch of two trivial tasks "
+           f"takes {latency * 1e3:.0f} ms on the 2-worker cluster (median of 30): what each batch pays besides "
+           "its members.", "",
+           "",
+           "Where a 2-worker fit's time goes (CPU seconds, medians over its fits, from /proc through psutil): the "
+           "client process's main thread (the optimiser, validating each candidate's scene, the misfits: serial, the "
+           "workers wait for it), its other threads (dask's scheduler and communication, sharing the two cores with "
+           "the workers) and the two workers (the beach runs). With 1 worker the scheduler has the second core to "
+           "itself; with 2 it takes from them, so the 2-worker fit cannot take less than main + (workers + "
+           "scheduler) / 2, and the last column, the 1-worker wall time over that floor, is the largest speed-up "
+           "this machine allows the fit.", "",
+           "| case | optimiser | beach runs | 1 worker, s | 2 workers, s | speed-up | client main thread, CPU s | "
+           "scheduler and comms, CPU s | workers, CPU s | largest possible speed-up | recovered |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    out += [f"| {n} | {o} | {k} | {a:.1f} | {b:.1f} | {q:.2f}x | {m:.2f} | {x:.2f} | {w:.2f} | {f:.2f}x | {g} |"
+            for n, o, k, a, b, q, m, x, w, f, g in rows]
     return "\n".join(out) + "\n"
 
 

@@ -180,7 +180,7 @@ def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, pla
     seeds = [int(s) for s in seeds]
     members = [(candidate_overrides(v), s) for v in candidates for s in seeds]
     res = evaluate(member_scene(config), members, client=client, reduce=partial(reduce_run, plan=plan),
-                   final_pebbles=True, processes=processes, name=source, resume=resume)
+                   final_pebbles=True, processes=processes, name=source, resume=resume, members_per_task="auto")
     m = len(seeds)
     out = []
     for i, values in enumerate(candidates):

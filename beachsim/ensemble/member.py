@@ -195,3 +195,13 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
                         seconds=seconds)
         value = None
     return MemberResult(task.case, task.member, seed, "completed", "", seconds, value)
+
+
+def run_members(tasks: list[MemberTask], **kw) -> list[MemberResult]:
+    """:func:`run_member` of each of ``tasks`` in turn, on one worker (keyword arguments as for it).
+
+    Several short members in one dask task pay the scheduler's cost per task once: on this project's
+    2-core machine that cost is 4-5 ms of the client process's CPU per task, taken from the cores the
+    members run on (``docs/performance.md``, calibration).
+    """
+    return [run_member(t, **kw) for t in tasks]

@@ -32,7 +32,7 @@ from beachsim.config.extras import require
 from beachsim.config.keys import ConfigError
 from beachsim.ensemble import store as st
 from beachsim.ensemble.cluster import open_client
-from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member
+from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member, run_members
 from beachsim.ensemble.plan import Plan, plan_ensemble
 from beachsim.scenes import Scene, load_scene
 
@@ -164,10 +164,28 @@ def _task(plan: Plan, case: int, member: int, processes: bytes, hooks: bytes) ->
                       processes=processes, hooks=hooks)
 
 
-def _submit_and_wait(client, tasks, total, done, progress, on_result=None, **kw) -> list[MemberResult]:
+def task_groups(n: int, workers: int, per_task: int | str = 1) -> list[range]:
+    """Consecutive groups of the ``n`` members, each run as one dask task (:func:`_submit_and_wait`).
+
+    ``per_task = 1``: one member per task (an ensemble: members of seconds or more, each reported, kept and
+    retried on its own). ``"auto"`` (calibration: batches of short members): about three members per task,
+    in a multiple of ``workers`` tasks so that every worker gets the same number, and never fewer tasks
+    than workers. The grouping changes where a member runs, not its result.
+    """
+    if per_task != "auto":
+        return [range(a, min(a + per_task, n)) for a in range(0, n, per_task)]
+    per_worker = max(1, n // (3 * max(1, workers)))
+    tasks = min(n, max(1, workers) * per_worker)
+    bounds = [round(k * n / tasks) for k in range(tasks + 1)] if tasks else [0]
+    return [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+def _submit_and_wait(client, tasks, total, done, progress, on_result=None, per_task: int | str = 1,
+                     **kw) -> list[MemberResult]:
     """Submit member tasks, report progress as they finish, and return results in the order of ``tasks``.
 
-    ``on_result(n, result)`` is called on the driver as task ``n`` finishes.
+    ``on_result(n, result)`` is called on the driver as task ``n`` finishes; ``per_task`` groups members
+    into dask tasks (:func:`task_groups`).
     """
     require("ensemble", "distributed", what="an ensemble's members on dask")
     from distributed import as_completed
@@ -175,23 +193,35 @@ def _submit_and_wait(client, tasks, total, done, progress, on_result=None, **kw)
     if progress is not None:
         progress(done, total)
     batch = uuid.uuid4().hex[:12]  # unique keys: dask must not reuse another batch's result
-    futures = [client.submit(run_member, t, key=f"beachsim-member-{batch}-{t.case}-{t.member}",
-                             retries=RETRIES, pure=False, **kw) for t in tasks]
-    index = {f.key: n for n, f in enumerate(futures)}
-    logger.debug("submitted %d member task(s) (batch %s)", len(futures), batch)
-    results: list[MemberResult | None] = [None] * len(futures)
+    workers = sum(client.nthreads().values()) if per_task == "auto" else 1
+    groups = task_groups(len(tasks), workers, per_task)
+    futures = []
+    for g in groups:
+        t = tasks[g.start]
+        key = f"beachsim-member-{batch}-{t.case}-{t.member}"
+        if len(g) == 1:
+            futures.append(client.submit(run_member, t, key=key, retries=RETRIES, pure=False, **kw))
+        else:
+            futures.append(client.submit(run_members, [tasks[n] for n in g], key=f"{key}-x{len(g)}", retries=RETRIES,
+                                         pure=False, **kw))
+    index = {f.key: k for k, f in enumerate(futures)}
+    logger.debug("submitted %d member(s) in %d task(s) (batch %s)", len(tasks), len(futures), batch)
+    results: list[MemberResult | None] = [None] * len(tasks)
     try:
         for fut in as_completed(futures):
-            n = index[fut.key]
+            g = groups[index[fut.key]]
             try:
-                results[n] = fut.result()
+                got = fut.result()
+                got = [got] if len(g) == 1 else got
             except Exception as e:  # noqa: BLE001 - e.g. KilledWorker: the member crashed every worker it ran on
-                results[n] = _lost(tasks[n], e, kw.get("store"))
-            if on_result is not None:
-                on_result(n, results[n])
-            done += 1
-            if progress is not None:
-                progress(done, total)
+                got = [_lost(tasks[n], e, kw.get("store")) for n in g]
+            for n, r in zip(g, got):
+                results[n] = r
+                if on_result is not None:
+                    on_result(n, r)
+                done += 1
+                if progress is not None:
+                    progress(done, total)
     except BaseException:
         client.cancel(futures)
         raise
@@ -227,7 +257,7 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
              workers: int | None = None, reduce: Callable | None = None, final_pebbles: bool = False,
              processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
              name: str | None = None, resume: str | os.PathLike | None = None, dashboard: bool = False,
-             log: Callable[[str], None] | None = None) -> list[MemberResult]:
+             log: Callable[[str], None] | None = None, members_per_task: int | str = 1) -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -267,6 +297,12 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         again. Only resume a directory you wrote (pickles execute code when loaded).
     dashboard, log
         As for :func:`run`.
+    members_per_task : int or "auto"
+        Members run one after the other in one dask task (:func:`task_groups`): 1 (the default) for
+        members of seconds or more; ``"auto"`` for many short ones (a calibration's batches), about three
+        per task and the same number of tasks on every worker, which saves the scheduler's cost per task
+        (4-5 ms of the client's CPU on this project's 2-core machine). Results do not depend on it; a
+        task lost with its worker fails all its members.
 
     Returns
     -------
@@ -283,6 +319,10 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     """
     if final_pebbles and reduce is None:
         raise ValueError("final_pebbles=True: give the reduce(dataset, pebbles) that reads them")
+    if members_per_task != "auto" and (isinstance(members_per_task, bool) or not isinstance(members_per_task, int)
+                                       or members_per_task < 1):
+        raise ValueError(f"members_per_task: {members_per_task!r} is not allowed; allowed: an integer >= 1 or "
+                         "'auto'")
     base = scene.path if isinstance(scene, Scene) and scene.path is not None else \
         (dict(scene.config) if isinstance(scene, Scene) else scene)
     common = list(scene.overrides) if isinstance(scene, Scene) and scene.path is not None else []
@@ -326,7 +366,8 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     if todo:
         with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c:
             got = _submit_and_wait(c, [tasks[n] for n in todo], len(tasks), len(tasks) - len(todo), progress,
-                                   on_result=keep, reduce=reduce, final_pebbles=final_pebbles)
+                                   on_result=keep, per_task=members_per_task, reduce=reduce,
+                                   final_pebbles=final_pebbles)
         for n, r in zip(todo, got):
             out[n] = r
     elif progress is not None:

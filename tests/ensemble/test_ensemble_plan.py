@@ -229,3 +229,26 @@ def test_template_time_keeps_the_scene_clock():
     with_clock = st.template(ensemble.plan_ensemble("chesil_year_ensemble", members=2))
     assert with_clock.time.attrs["unit_seconds"] == 1.0
     assert "unit_seconds" not in st.template(ensemble.plan_ensemble("combined", members=2)).time.attrs
+
+
+@given(hs.integers(0, 300), hs.integers(1, 8))
+def test_task_groups_cover_every_member_once_in_order(n, workers):
+    """``task_groups``: consecutive groups covering 0..n-1 once; ``"auto"`` makes about three members per task in
+    the same number of tasks per worker (a multiple of the workers, or one member per task when there are
+    fewer members than that), sizes within one of each other; an integer is the largest group size."""
+    from beachsim.ensemble.run import task_groups
+
+    auto = task_groups(n, workers, "auto")
+    assert [i for g in auto for i in g] == list(range(n))
+    assert all(len(g) >= 1 for g in auto)
+    if n:
+        sizes = [len(g) for g in auto]
+        assert max(sizes) - min(sizes) <= 1
+        if n < 3 * workers:
+            assert len(auto) == min(n, workers)
+        else:
+            assert len(auto) % workers == 0 and 3 <= n / len(auto) < 6
+    for per in (1, 2, 5):
+        g = task_groups(n, workers, per)
+        assert [i for r in g for i in r] == list(range(n)) and all(1 <= len(r) <= per for r in g)
+        assert all(len(r) == per for r in g[:-1])

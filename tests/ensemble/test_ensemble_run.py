@@ -196,6 +196,26 @@ def test_evaluate_reduce_reads_the_final_pebbles(dask_client):
         ensemble.evaluate("combined", [("initial.count=400", 5)], client=dask_client)
 
 
+def test_evaluate_grouped_members_give_the_same_results(dask_client):
+    """``members_per_task`` (several members in one dask task, what calibration uses) changes where members
+    run, not their results: the same values bit for bit, in the members' order, a failed member failed alone,
+    progress counted per member."""
+    members = [(SMALL, 5), (SMALL + ["abrasion.max_substeps=1"], 5), (SMALL, 6), (SMALL, 7), (SMALL, 8)]
+    one = ensemble.evaluate("combined", members, client=dask_client, reduce=_last_mean)
+    for per_task in (2, "auto"):
+        seen = []
+        got = ensemble.evaluate("combined", members, client=dask_client, reduce=_last_mean, members_per_task=per_task,
+                                progress=lambda d, t: seen.append((d, t)))
+        assert [r.status for r in got] == ["completed", "failed", "completed", "completed", "completed"]
+        assert [(r.member, r.seed) for r in got] == [(r.member, r.seed) for r in one]
+        for a, b in zip(got, one):
+            assert np.array_equal(a.value, b.value, equal_nan=True) if a.ok else a.message == b.message
+        assert seen[0] == (0, 5) and seen[-1] == (5, 5) and len(seen) == 6
+    for bad in (0, -1, 1.5, True, "three"):
+        with pytest.raises(ValueError, match="members_per_task: .* is not allowed; allowed: an integer >= 1 or 'auto'"):
+            ensemble.evaluate("combined", [(SMALL, 5)], client=dask_client, members_per_task=bad)
+
+
 def _last_mean(ds):
     return ds.mean_length.isel(time=-1).values
 
