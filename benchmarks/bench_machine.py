@@ -21,6 +21,7 @@ halves the second thread).
 """
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -41,6 +42,25 @@ def _normals(streams, n_each, out):
         for _ in range(n_each):
             acc += standard_normal(g)
         out[s] = acc
+
+
+@numba.njit(parallel=True, cache=True)
+def _wide(n_each, out):
+    # eight independent divide-and-sqrt chains per half: throughput-bound (the FP units busy every cycle), so
+    # two vCPUs that were SMT siblings of one core would share those units and scale well below 2x
+    for p in prange(out.size):
+        a, b, c, d = 1.0 + p, 2.0 + p, 3.0 + p, 4.0 + p
+        e, f, g, h = 5.0 + p, 6.0 + p, 7.0 + p, 8.0 + p
+        for _ in range(n_each // 8):
+            a = math.sqrt(a / 1.0000001 + 0.5)
+            b = math.sqrt(b / 1.0000001 + 0.5)
+            c = math.sqrt(c / 1.0000001 + 0.5)
+            d = math.sqrt(d / 1.0000001 + 0.5)
+            e = math.sqrt(e / 1.0000001 + 0.5)
+            f = math.sqrt(f / 1.0000001 + 0.5)
+            g = math.sqrt(g / 1.0000001 + 0.5)
+            h = math.sqrt(h / 1.0000001 + 0.5)
+        out[p] = a + b + c + d + e + f + g + h
 
 
 @numba.njit(parallel=True, cache=True)
@@ -80,6 +100,62 @@ def _beach_kinds(n: int) -> dict:
             f"beach step, yardstick ({n:.0e} pebbles)": (lambda: ys.step(dt, False), n, "ns per pebble-step")}
 
 
+#: the throughput-bound arithmetic: its speed-up in a repeat says whether the host gave the second vCPU a core of its own
+WIDE = "arithmetic (8 independent divide-sqrt chains)"
+
+
+def _beach_passes(n: int) -> dict:
+    """The fast path's step of :func:`_beach_kinds` pass by pass (the same state each time): the first transport
+    half-step, the records by cell, and the pairing pass with the second half-step."""
+    from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS
+    from beachsim.beach.processes.fused_kernels import pair_abrade_walk
+    from beachsim.box.unified import SCHEMES
+    from benchmarks.bench_beach import _model_and_yardstick
+
+    cfg, ctx, T, A, ab, state, ys = _model_and_yardstick(n)
+    ab.scheme = SCHEMES["euler"]
+    tr, dt = T[0], cfg["time"]["dt"]
+    law, nu_s, nu_r = ab.inputs["friction"]
+    p = ab.params
+    ab.bucket(state)
+
+    def pairing():
+        cursor, acc = ab.cursor()
+        ln_memo, u3_memo = tr.memo(state)
+        while True:  # as FusedStep.step
+            pair_abrade_walk(ab._records, ab._idx, ab.start, ctx.n_cells, ab.ctx.stream_states("pairing"), state.F,
+                             state.slot, state.status, state.cell, ab.box_time(0.0, dt), nu_s, nu_r, law, ab.scheme,
+                             p["max_rel_change"], p["max_substeps"], ab.sand_threshold, ab.track_tau,
+                             state.cells["sand_volume"], ab.stats, True, tr.law, tr.p, tr.params["diffusivity"],
+                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, cursor, acc, CHUNK_PAIR_SUBSTEPS)
+            if ab.done():
+                break
+
+    def in_step(part):
+        # the whole step run, only one pass timed: that pass then reads what the passes before it wrote, on
+        # whichever core wrote it (a pass repeated alone finds its data where it left it)
+        t = [0.0, 0.0, 0.0]
+        c = time.perf_counter
+        t0 = c()
+        tr.step(state, 0.0, 0.5 * dt)
+        t1 = c()
+        ab.bucket(state)
+        t2 = c()
+        pairing()
+        t3 = c()
+        t[:] = t1 - t0, t2 - t1, t3 - t2
+        return t[part]
+
+    where = f"{n:.0e} pebbles"
+    return {f"pass: transport half-step ({where})": (lambda: tr.step(state, 0.0, 0.5 * dt), n, "ns per pebble"),
+            f"pass: records by cell ({where})": (lambda: ab.bucket(state), n, "ns per pebble"),
+            f"pass: pairing and second half-step ({where})": (pairing, n, "ns per pebble"),
+            f"pass within the step: transport half-step ({where})": (lambda: in_step(0), n, "ns per pebble"),
+            f"pass within the step: records by cell ({where})": (lambda: in_step(1), n, "ns per pebble"),
+            f"pass within the step: pairing and second half-step ({where})": (lambda: in_step(2), n,
+                                                                              "ns per pebble")}
+
+
 def _ticks():
     """``(steal, total)`` CPU ticks of all CPUs since boot (/proc/stat; zeros where there is none)."""
     try:
@@ -91,9 +167,10 @@ def _ticks():
 
 
 def _time(f):
+    """Wall time of ``f()``, or the seconds it returns (a kind that times only a part of what it runs)."""
     t0 = time.perf_counter()
-    f()
-    return time.perf_counter() - t0
+    got = f()
+    return got if isinstance(got, float) else time.perf_counter() - t0
 
 
 def measure(repeat: int = 15, quick: bool = False) -> dict:
@@ -115,33 +192,43 @@ def measure(repeat: int = 15, quick: bool = False) -> dict:
     gout = np.zeros(2)
     kinds = {
         "arithmetic (normal draws)": (lambda: _normals(streams, n_norm // 2, sums), n_norm, "ns per draw"),
+        WIDE: (lambda: _wide(n_norm // 2, sums), n_norm,
+                                                           "ns per divide-sqrt"),
         "streamed memory (triad)": (lambda: _triad(a, b, c, 3.0, 2), 24 * n_mem, "GB/s"),
         "random reads (64-byte records)": (lambda: _gather(R, idx, 2, gout), n_rec, "ns per record"),
     }
     kinds.update(_beach_kinds(10**5 if quick else 10**6))
+    kinds.update(_beach_passes(10**5 if quick else 10**6))
     old = numba.get_num_threads(), numba.get_parallel_chunksize()
-    out = {}
     numba.set_parallel_chunksize(1)  # as the driver does
+    t1 = {name: [] for name in kinds}
+    t2 = {name: [] for name in kinds}
+    ticks = {name: [0, 0] for name in kinds}
     try:
-        for name, (f, size, unit) in kinds.items():
+        for f, _, _ in kinds.values():
             f()  # compilation, first touch
-            t1, t2 = [], []
-            stolen = ticks = 0
-            for _ in range(repeat):
-                for th, ts in ((1, t1), (2, t2)):
+        # the kinds interleaved within each repeat: the host's state (what else runs on the two vCPUs' cores)
+        # changes within seconds, and the repeats' speed-ups of different kinds can then be compared
+        for _ in range(repeat):
+            for name, (f, size, unit) in kinds.items():
+                for th, ts in ((1, t1[name]), (2, t2[name])):
                     numba.set_num_threads(th)
                     s0, a0 = _ticks()
                     ts.append(_time(f))
                     s1, a1 = _ticks()
                     if th == 2:
-                        stolen, ticks = stolen + s1 - s0, ticks + a1 - a0
-            m1 = float(np.median(t1))
-            fig = size / m1 / 1e9 if unit == "GB/s" else m1 / size * 1e9
-            out[name] = (m1, float(np.median(t2)), np.array(t1) / np.array(t2), fig, unit,
-                         100.0 * stolen / ticks if ticks else float("nan"))
+                        ticks[name][0] += s1 - s0
+                        ticks[name][1] += a1 - a0
     finally:
         numba.set_num_threads(old[0])
         numba.set_parallel_chunksize(old[1])
+    out = {}
+    for name, (f, size, unit) in kinds.items():
+        m1 = float(np.median(t1[name]))
+        fig = size / m1 / 1e9 if unit == "GB/s" else m1 / size * 1e9
+        stolen, total = ticks[name]
+        out[name] = (m1, float(np.median(t2[name])), np.array(t1[name]) / np.array(t2[name]), fig, unit,
+                     100.0 * stolen / total if total else float("nan"))
     return out
 
 
@@ -157,18 +244,34 @@ def run(quick: bool = False) -> str:
             "stolen by the host during the 2-thread runs | one thread's figure |", "|---|---|---|---|---|---|"]
     for name, (t1, t2, ratio, fig, unit, steal) in res.items():
         rows.append(f"| {name} | {t1:.3f} | {t2:.3f} | {np.median(ratio):.2f}x ({ratio.min():.2f} - "
-                    f"{ratio.max():.2f}) | {steal:.0f} % | {fig:.2f} {unit} |")
+                    f"{ratio.max():.2f}) | {'-' if steal != steal else f'{steal:.0f} %'} | {fig:.2f} {unit} |")
+    wide = res[WIDE][2]
+    lines = []
+    for name, (_, _, ratio, _, _, _) in res.items():
+        if name.startswith(("beach step", "pass")):
+            good = ratio[wide >= 1.8]
+            r = float(np.corrcoef(wide, ratio)[0, 1]) if np.std(wide) > 0 and np.std(ratio) > 0 else float("nan")
+            lines.append(f"| {name} | {r:+.2f} | {good.size} of {ratio.size} | "
+                         f"{(f'{np.median(good):.2f}x' if good.size else '-')} |")
+    table2 = ("\n\nThe same repeats, each kind's speed-up against that of the throughput-bound arithmetic in the same "
+              "repeat (the kinds run one after the other within each repeat, so both saw the host in the same "
+              "state): the correlation over the repeats, and the median speed-up over the repeats in which that "
+              "arithmetic scaled at least 1.8x (the host gave the second vCPU a core of its own).\n\n"
+              "| work | correlation with the arithmetic's speed-up | repeats with the arithmetic >= 1.8x | "
+              "speed-up in those |\n|---|---|---|---|\n" + "\n".join(lines))
     return ("## What a second thread gives on this machine (issue 27)\n\n"
             f"CPU: {cpu_name()}; load average before / after: {' '.join(load0)} / {' '.join(load1)}. "
             "The same work on 1 and on 2 threads, split in two halves, wall time; each of the "
             f"{5 if quick else 15} repeats times 1 and then 2 threads back to back, and the speed-up is the "
             "median of the repeats' ratios (`python -m benchmarks.bench_machine`): numpy's normal draws "
-            "inline (registers and L1 only), the triad `a = b + s c` over 64 MB arrays, and a gather of "
+            "inline (registers and L1 only: one dependent chain, latency-bound), eight independent divide-and-sqrt "
+            "chains (throughput-bound: were the two vCPUs SMT siblings of one core, they would share its units and "
+            "scale well below 2x), the triad `a = b + s c` over 64 MB arrays, and a gather of "
             "64-byte records at random positions of a 640 MB array; and, for comparison, the beach step (the fast path "
-            "and the yardstick, `benchmarks.bench_beach`). \"Stolen\": the share of both CPUs' time that the "
+            "and the yardstick, `benchmarks.bench_beach`) and the fast path's step pass by pass: each pass repeated alone on the same data, and each pass timed within whole steps (it then reads what the pass before it wrote, on whichever core wrote it). \"Stolen\": the share of both CPUs' time that the "
             "hypervisor gave to others while the 2-thread runs ran (the `steal` ticks of /proc/stat, 10 ms "
             "resolution): a vCPU that the host takes away is a thread that does not run.\n\n" + "\n".join(rows)
-            + "\n")
+            + table2 + "\n")
 
 
 if __name__ == "__main__":

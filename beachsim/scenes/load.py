@@ -146,24 +146,21 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
         name = name or path.stem
         desc = describe(path)
     ovs = list(overrides)
-    file_error = None
-    try:
+    if not ovs and seed is None:
         kind, label, cfg, ensemble = _validate(raw, src, path, processes)
-    except ScenarioError as e:
-        # the file alone may lack what an override gives (friction.nu_s in the file, --set friction.nu_r):
-        # it is then judged with its overrides; an error no override touches is reported as the file's
-        if not ovs:
-            raise
-        file_error = e
+    else:
+        # the scene is judged with its overrides, validated once after all of them (the file alone may
+        # lack what an override gives, friction.nu_s in the file and --set friction.nu_r; one override
+        # alone may be inconsistent, a law before its coefficients); the file alone is validated only
+        # when that fails, to tell the file's own error (with its line) from an override's
         try:
             kind = kind_for(raw)
         except ScenarioError:
-            raise e from e.__cause__
-    if seed is not None:
-        ovs.append(f"{kind.seed_key}={int(seed)}")
-    if ovs:
-        # validate once after all overrides (one alone may be inconsistent, e.g. a law before its
-        # coefficients); an error on an overridden key names that override
+            _validate(raw, src, path, processes)  # the file's own error
+            raise
+        base = raw
+        if seed is not None:
+            ovs.append(f"{kind.seed_key}={int(seed)}")
         for ov in ovs:
             raw = apply_override(raw, ov)
         raw = resolve_paths(raw, Path.cwd(), processes)  # a path given with --set: from the working directory
@@ -172,10 +169,12 @@ def load_scene(scene: str | os.PathLike | Mapping, overrides: Iterable[str] = ()
         except ScenarioError as e:
             key = getattr(e.__cause__, "key", None) or _error_key(str(e))
             mine = [ov for ov in ovs if key and re.match(re.escape(ov.split("=", 1)[0].strip()) + r"($|[.\[])", key)]
-            if mine:
+            if mine:  # an error on an overridden key names that override
                 raise ScenarioError(str(e).replace(f"with --set {' --set '.join(ovs)}", f"with --set {mine[-1]}")) \
                     from e.__cause__
-            if file_error is not None:  # the file's own error (with its line), no override involved
+            try:
+                _validate(base, src, path, processes)
+            except ScenarioError as file_error:  # the file's own error (with its line), no override involved
                 raise file_error from file_error.__cause__
             raise
     memory = kind.resources(cfg, f"{src} with --set {' --set '.join(ovs)}" if ovs else src, processes)

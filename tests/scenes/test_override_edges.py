@@ -56,3 +56,21 @@ def test_the_files_own_error_keeps_its_line_with_an_unrelated_override(tmp_path)
     p.write_text(FRICTION)
     with pytest.raises(ScenarioError, match=r"s\.toml: friction\.nu_s: give both .* \(line \d+\)$"):
         load_scene(p, ["abrasion.rate=2"])
+
+
+def test_a_scene_with_overrides_is_validated_once(tmp_path, monkeypatch):
+    """With overrides (or a seed) the scene is validated once, with them; the file alone only when that fails,
+    to tell its own error from an override's (calibration validates every candidate this way: half the work)."""
+    from beachsim.scenes import load as load_module
+
+    calls = []
+    real = load_module._validate
+    monkeypatch.setattr(load_module, "_validate", lambda *a, **k: calls.append(a[1]) or real(*a, **k))
+    p = tmp_path / "s.toml"
+    p.write_text(FRICTION)
+    load_scene(p, ["friction.nu_r=0.2"], seed=3)
+    assert len(calls) == 1 and "with --set friction.nu_r=0.2 --set seed=3" in calls[0]
+    calls.clear()
+    with pytest.raises(ScenarioError, match=r"s\.toml: friction\.nu_s: give both .* \(line \d+\)$"):
+        load_scene(p, ["abrasion.rate=2"])  # the file's own error: found with the override, told by the file alone
+    assert len(calls) == 2 and "with --set abrasion.rate=2" in calls[0] and "--set" not in calls[1]
