@@ -32,6 +32,7 @@ from numba import prange
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from beachsim.beach.engine.inline_draws import standard_normal, state_view, stream_state  # noqa: E402
+from beachsim.box.unified import pair_step_substepped  # noqa: E402
 
 
 @numba.njit(parallel=True, cache=True)
@@ -61,6 +62,20 @@ def _wide(n_each, out):
             g = math.sqrt(g / 1.0000001 + 0.5)
             h = math.sqrt(h / 1.0000001 + 0.5)
         out[p] = a + b + c + d + e + f + g + h
+
+
+@numba.njit(parallel=True, cache=True)
+def _pair_steps(P, h, nu_s, nu_r, law, scheme, max_rel, max_sub, sand, out):
+    # the model's pair step (the box equations with friction, sub-stepped) on contiguous pairs, read only:
+    # the pairing pass's arithmetic without its shuffle, gathers and writes
+    n = P.shape[0]
+    for part in prange(out.size):
+        subs = 0.0
+        for i in range(part * n // out.size, (part + 1) * n // out.size):
+            w = pair_step_substepped(P[i, 0], P[i, 1], P[i, 2], P[i, 3], P[i, 4], P[i, 5], h, nu_s, nu_r, law, scheme,
+                                     max_rel, max_sub, sand, 1.0, 1.0)
+            subs += w[6]
+        out[part] = subs
 
 
 @numba.njit(parallel=True, cache=True)
@@ -146,8 +161,19 @@ def _beach_passes(n: int) -> dict:
         t[:] = t1 - t0, t2 - t1, t3 - t2
         return t[part]
 
+    # the pairs as the pass forms them: the records of each cell, neighbours k, k + 1 (the shuffle aside)
+    R = ab._records
+    rows = [R[a:a + (e - a) // 2 * 2, 1:4].reshape(-1, 6) for a, e in zip(ab.start[:-1], ab.start[1:]) if e - a > 1]
+    P = np.ascontiguousarray(np.concatenate(rows))
+    sub = np.zeros(2)
+    h = ab.box_time(0.0, dt)
+
+    def arithmetic():
+        _pair_steps(P, h, nu_s, nu_r, law, ab.scheme, p["max_rel_change"], p["max_substeps"], ab.sand_threshold, sub)
+
     where = f"{n:.0e} pebbles"
-    return {f"pass: transport half-step ({where})": (lambda: tr.step(state, 0.0, 0.5 * dt), n, "ns per pebble"),
+    return {f"pair steps alone, contiguous pairs ({where})": (arithmetic, 2 * P.shape[0], "ns per pebble"),
+            f"pass: transport half-step ({where})": (lambda: tr.step(state, 0.0, 0.5 * dt), n, "ns per pebble"),
             f"pass: records by cell ({where})": (lambda: ab.bucket(state), n, "ns per pebble"),
             f"pass: pairing and second half-step ({where})": (pairing, n, "ns per pebble"),
             f"pass within the step: transport half-step ({where})": (lambda: in_step(0), n, "ns per pebble"),
@@ -268,7 +294,9 @@ def run(quick: bool = False) -> str:
             "chains (throughput-bound: were the two vCPUs SMT siblings of one core, they would share its units and "
             "scale well below 2x), the triad `a = b + s c` over 64 MB arrays, and a gather of "
             "64-byte records at random positions of a 640 MB array; and, for comparison, the beach step (the fast path "
-            "and the yardstick, `benchmarks.bench_beach`) and the fast path's step pass by pass: each pass repeated alone on the same data, and each pass timed within whole steps (it then reads what the pass before it wrote, on whichever core wrote it). \"Stolen\": the share of both CPUs' time that the "
+            "and the yardstick, `benchmarks.bench_beach`), the model's pair step alone on the step's pairs read from "
+            "contiguous memory (the pairing pass's arithmetic without its shuffle, gathers and writes), and the fast "
+            "path's step pass by pass: each pass repeated alone on the same data, and each pass timed within whole steps (it then reads what the pass before it wrote, on whichever core wrote it). \"Stolen\": the share of both CPUs' time that the "
             "hypervisor gave to others while the 2-thread runs ran (the `steal` ticks of /proc/stat, 10 ms "
             "resolution): a vCPU that the host takes away is a thread that does not run.\n\n" + "\n".join(rows)
             + table2 + "\n")
