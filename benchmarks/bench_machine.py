@@ -122,8 +122,7 @@ WIDE = "arithmetic (8 independent divide-sqrt chains)"
 def _beach_passes(n: int) -> dict:
     """The fast path's step of :func:`_beach_kinds` pass by pass (the same state each time): the first transport
     half-step, the records by cell, and the pairing pass with the second half-step."""
-    from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS
-    from beachsim.beach.processes.fused_kernels import pair_abrade_walk
+    from beachsim.beach.fast_path import FusedStep
     from beachsim.box.unified import SCHEMES
     from benchmarks.bench_beach import _model_and_yardstick
 
@@ -132,24 +131,15 @@ def _beach_passes(n: int) -> dict:
     tr, dt = T[0], cfg["time"]["dt"]
     law, nu_s, nu_r = ab.inputs["friction"]
     p = ab.params
+    fused = FusedStep(tr, ab, True)
     ab.bucket(state)
 
     def pairing():
-        cursor, acc = ab.cursor()
-        ln_memo, u3_memo = tr.memo(state)
-        while True:  # as FusedStep.step
-            pair_abrade_walk(ab._records, ab._idx, ab.start, ctx.n_cells, ab.ctx.stream_states("pairing"), state.F,
-                             state.slot, state.status, state.cell, ab.box_time(0.0, dt), nu_s, nu_r, law, ab.scheme,
-                             p["max_rel_change"], p["max_substeps"], ab.sand_threshold, ab.track_tau,
-                             state.cells["sand_volume"], ab.stats, True, tr.law, tr.p, tr.params["diffusivity"],
-                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, cursor, acc, CHUNK_PAIR_SUBSTEPS)
-            if ab.done():
-                break
+        fused.pairing(state, 0.0, dt)
 
     def in_step(part):
         # the whole step run, only one pass timed: that pass then reads what the passes before it wrote, on
         # whichever core wrote it (a pass repeated alone finds its data where it left it)
-        t = [0.0, 0.0, 0.0]
         c = time.perf_counter
         t0 = c()
         tr.step(state, 0.0, 0.5 * dt)
@@ -158,8 +148,7 @@ def _beach_passes(n: int) -> dict:
         t2 = c()
         pairing()
         t3 = c()
-        t[:] = t1 - t0, t2 - t1, t3 - t2
-        return t[part]
+        return (t1 - t0, t2 - t1, t3 - t2)[part]
 
     # the pairs as the pass forms them: the records of each cell, neighbours k, k + 1 (the shuffle aside)
     R = ab._records

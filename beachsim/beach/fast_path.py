@@ -88,23 +88,27 @@ class FusedStep:
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
         """Advance ``state`` from ``t`` by one step ``dt``."""
+        self.tr.step(state, t, 0.5 * dt if self.strang else dt)
+        self.ab.bucket(state)
+        self.pairing(state, t, dt)
+        self.ab.book(state, t)
+
+    def pairing(self, state: PebbleState, t: float, dt: float) -> None:
+        """The step's third pass, over the records of :meth:`Abrasion.bucket`: each cell shuffled, its pairs
+        abraded and (Strang) walked by the second half-step (:func:`pair_abrade_walk`); totals not booked."""
         tr, ab = self.tr, self.ab
-        tr.step(state, t, 0.5 * dt if self.strang else dt)
-        ab.bucket(state)
         law, nu_s, nu_r = ab.inputs["friction"]
         p = ab.params
-        nc = ab.ctx.n_cells
         cursor, acc = ab.cursor()
         streams = ab.ctx.stream_states("pairing")
         ln_memo, u3_memo = tr.memo(state)
         began = time.monotonic()
         while True:
-            pair_abrade_walk(ab._records, ab._idx, ab.start, nc, streams, state.F, state.slot, state.status,
-                             state.cell, ab.box_time(t, dt), nu_s, nu_r, law, ab.scheme, p["max_rel_change"],
-                             p["max_substeps"], ab.sand_threshold, ab.track_tau, state.cells["sand_volume"],
-                             ab.stats, self.strang, tr.law, tr.p, tr.params["diffusivity"], 0.5 * dt,
-                             tr.ctx.length, ln_memo, u3_memo, cursor, acc, CHUNK_PAIR_SUBSTEPS)
+            pair_abrade_walk(ab._records, ab._idx, ab.start, ab.ctx.n_cells, streams, state.F, state.slot,
+                             state.status, state.cell, ab.box_time(t, dt), nu_s, nu_r, law, ab.scheme,
+                             p["max_rel_change"], p["max_substeps"], ab.sand_threshold, ab.track_tau,
+                             state.cells["sand_volume"], ab.stats, self.strang, tr.law, tr.p, tr.params["diffusivity"],
+                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, cursor, acc, CHUNK_PAIR_SUBSTEPS)
             if ab.done():
                 break
             ab.check_stop(t, began)
-        ab.book(state, t)
