@@ -307,7 +307,7 @@ def _time_python(n, friction, steps=2):
     for _ in range(steps):
         t0 = time.perf_counter()
         tk(state.F, state.status, state.cell, state.n, _Gens(ctx.rngs["transport"]), T.law, T.p,
-           T.params["diffusivity"], dt, ctx.length, ctx.n_cells, reflect, ln_memo, u3_memo)
+           T.params["diffusivity"], dt, ctx.length, ctx.n_cells, reflect, ln_memo, u3_memo, T.noise)
         t1 = time.perf_counter()
         state.n = bk(state.F, state.slot, state.status, state.cell, state.n, ctx.n_cells, A.start, counts,
                      records)

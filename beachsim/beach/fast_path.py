@@ -13,7 +13,7 @@ T(dt/2)`` (Strang) or ``T(dt) A(dt)`` (Lie), with the same kernels' equations:
 
 The state at the end of every step is complete (outputs, snapshots, hooks and checkpoints see what
 they see on the general path), and every draw comes from the scene's own generators, so checkpoints
-and resume are unchanged. Only the second half-step's normals are drawn from the pairing streams, in
+and resume are unchanged. Only the second half-step's increments are drawn from the pairing streams, in
 pairing order: each seed's output differs from the general path's, with the same distribution
 (``tests/beach/test_fast_path.py``; ``docs/performance.md``).
 
@@ -108,7 +108,7 @@ class FusedStep:
                              state.status, state.cell, ab.box_time(t, dt), nu_s, nu_r, law, ab.scheme,
                              p["max_rel_change"], p["max_substeps"], ab.sand_threshold, ab.track_tau,
                              state.cells["sand_volume"], ab.stats, self.strang, tr.law, tr.p, tr.params["diffusivity"],
-                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, cursor, acc, CHUNK_PAIR_SUBSTEPS)
+                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, tr.noise, cursor, acc, CHUNK_PAIR_SUBSTEPS)
             if ab.done():
                 break
             ab.check_stop(t, began)

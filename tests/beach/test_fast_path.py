@@ -65,12 +65,17 @@ def _equal(a, b):
         assert np.array_equal(x, y, equal_nan=x.dtype.kind in "fc"), v
 
 
-@pytest.mark.parametrize("path", ["fused", "general"])
-def test_both_paths_are_bit_identical_across_threads_and_output_intervals(path):
-    runs = [Beach(_combined(step_path=path, threads=t, snapshot_times=[0.3], output_every=5)).run() for t in (1, 2)]
+def _noise(cfg, noise):
+    return dict(cfg, transport=dict(cfg["transport"], noise=noise))
+
+
+@pytest.mark.parametrize("path, noise", [("fused", "gaussian"), ("general", "gaussian"), ("fused", "two_point")])
+def test_both_paths_are_bit_identical_across_threads_and_output_intervals(path, noise):
+    runs = [Beach(_noise(_combined(step_path=path, threads=t, snapshot_times=[0.3], output_every=5), noise)).run()
+            for t in (1, 2)]
     _equal(*runs)
     # the output interval changes what is written, not the run: the common times agree bit for bit
-    sparse = Beach(_combined(step_path=path, output_every=15)).run()
+    sparse = Beach(_noise(_combined(step_path=path, output_every=15), noise)).run()
     for v in ("count", "mean_length", "volume"):
         np.testing.assert_array_equal(runs[0][v].sel(time=sparse.time).values, sparse[v].values)
 
@@ -118,13 +123,48 @@ def _smallest_p(a: np.ndarray, b: np.ndarray) -> float:
 def test_fast_path_samples_the_same_beach_as_the_general_path():
     """Ten seeds per path; each summary's Welch test at the Bonferroni level 0.001 / 6 (conservative for
     correlated summaries). The negative control, the general path with the walk's diffusivity doubled (what a
-    walk taken twice per half-step would give), must be told apart by the same test."""
+    walk taken twice per half-step would give), must be told apart by the same test. The fast path with two-point
+    increments (``transport.noise``, the simplified weak Euler scheme) must pass the same test against the
+    general path's Gaussian walk: at the scene's step its weak error is below this Monte Carlo error."""
     m, level = 10, 0.001 / 6
     base = dict(count=3000, t_end=0.6, output_every=60)
     f = np.array([_summaries(Beach(_combined(seed=100 + i, step_path="fused", **base)).run()) for i in range(m)])
     g = np.array([_summaries(Beach(_combined(seed=200 + i, step_path="general", **base)).run()) for i in range(m)])
     assert _smallest_p(f, g) > level
+    two = np.array([_summaries(Beach(_noise(_combined(seed=400 + i, step_path="fused", **base), "two_point")).run())
+                    for i in range(m)])
+    assert _smallest_p(two, g) > level
     cfg = _combined(step_path="general", **base)
     cfg["transport"] = dict(cfg["transport"], diffusivity=2.0 * cfg["transport"]["diffusivity"])
     w = np.array([_summaries(Beach(dict(cfg, seed=300 + i)).run()) for i in range(m)])
     assert _smallest_p(f, w) < level
+
+
+@pytest.mark.parametrize("noise", ["gaussian", "two_point"])
+def test_the_fused_step_walks_both_half_steps_with_the_scenes_noise(noise):
+    """One Strang step of the fast path, far from the walls, with a drift constant in x (uniform_drift): a
+    pebble's displacement less the two half-steps' drifts (the first at its size before abrasion, the second
+    after) is sig (xi_1 + xi_2), sig = sqrt(2 D dt / 2). With two-point increments it is -2, 0 or +2 sig to
+    round-off, with frequencies 1/4, 1/2, 1/4; with normal ones it is continuous."""
+    cfg = _combined(step_path="fused", snapshot_times=[0.0], t_end=0.01, count=4000)
+    cfg["domain"] = dict(cfg["domain"], length=1000.0)
+    cfg["transport"] = dict(cfg["transport"], law="uniform_drift", noise=noise)
+    b = Beach(cfg)
+    ds = b.run()
+    assert ds.attrs["step_path"] == "fused"
+    t, h = cfg["transport"], 0.5 * cfg["time"]["dt"]
+    start = {i: (x, u3) for i, x, u3 in zip(ds.pebble_id.values, ds.pebble_x.values, ds.pebble_u3.values)}
+    p = b.pebbles()
+    x0 = np.array([start[i][0] for i in p["pid"]])
+    v0 = t["drift_speed"] * np.log(2.0 * np.array([start[i][1] for i in p["pid"]]) / t["pivot_length"])
+    v1 = t["drift_speed"] * np.log(2.0 * p["u3"] / t["pivot_length"])
+    keep = (x0 > 10.0) & (x0 < 990.0)
+    assert np.mean(np.abs(v1 - v0)[keep] > 0) > 0.5  # abrasion changed most sizes within the step
+    r = (p["x"] - x0 - h * (v0 + v1))[keep] / np.sqrt(2.0 * t["diffusivity"] * h)
+    lattice = np.abs(r - 2.0 * np.round(r / 2.0)) < 1e-6
+    if noise == "two_point":
+        assert lattice.all()
+        freq = np.array([np.mean(np.round(r) == k) for k in (-2, 0, 2)])
+        assert np.all(np.abs(freq - [0.25, 0.5, 0.25]) < 4.5 * np.sqrt(0.25 / r.size))
+    else:
+        assert lattice.mean() < 0.01

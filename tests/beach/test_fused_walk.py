@@ -24,15 +24,18 @@ def _steps(cfg):
     return [p.name for p in b._driver.transport_ops], ds
 
 
-@pytest.mark.parametrize("splitting", ["strang", "lie"])
+@pytest.mark.parametrize("splitting, noises", [("strang", ("gaussian", "gaussian")), ("lie", ("gaussian", "gaussian")),
+                                               ("strang", ("two_point", "gaussian")),
+                                               ("lie", ("gaussian", "two_point"))])
 @pytest.mark.parametrize("processes, ends", [
     (ADJACENT, ("closed", "closed")),
     (ADJACENT, ("open", "open")),  # exports at both ends, Brownian-bridge draws
     (["transport", "abrasion", "friction", "supply", "longshore_transport"], ("open", "fed")),  # new pebbles placed
 ])
-def test_one_pass_gives_the_two_passes_numbers_bit_for_bit(monkeypatch, splitting, processes, ends):
+def test_one_pass_gives_the_two_passes_numbers_bit_for_bit(monkeypatch, splitting, noises, processes, ends):
     cfg = scene(BEACH_2D, processes=processes, time={"splitting": splitting, "t_end": 0.2},
-                longshore_transport={"start_boundary": ends[0], "end_boundary": ends[1]})
+                transport={"noise": noises[0]},
+                longshore_transport={"start_boundary": ends[0], "end_boundary": ends[1], "noise": noises[1]})
     names, fused = _steps(cfg)
     assert "transport+longshore_transport" in names
     if "open" in ends:

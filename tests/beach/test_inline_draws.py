@@ -11,8 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from beachsim.beach.engine.inline_draws import (addresses, check_layout, random, standard_normal, state_view,
-                                                stream_state)
+from beachsim.beach.engine.inline_draws import (NOISES, addresses, check_layout, random, standard_normal, state_view,
+                                                stream_state, walk_increment)
 
 
 @numba.njit
@@ -57,3 +57,28 @@ def test_other_bit_generators_are_refused_and_the_layout_is_checked():
     with pytest.raises(TypeError, match="PCG64"):
         state_view(np.random.Generator(np.random.MT19937(1)))
     check_layout()  # raises if this numpy's PCG64 is not the one reproduced
+
+
+@numba.njit
+def _increments(addrs, noise, n):
+    out = np.empty(n)
+    g = stream_state(addrs, 0)
+    for i in range(n):
+        out[i] = walk_increment(g, noise)
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 7, 2**40 + 3])
+def test_walk_increments_are_numpys_normal_or_the_top_bit_of_one_raw_draw(seed):
+    """``noise = 0`` is numpy's normal; ``noise = 1`` the sign of the top bit of exactly one PCG64 output per
+    increment (numpy's ``random_raw``), so the generator's state after n increments is that of n raw draws."""
+    assert NOISES == ("gaussian", "two_point")
+    a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+    np.testing.assert_array_equal(_increments(addresses((a,)), 0, 3000), b.standard_normal(3000))
+    got = _increments(addresses((a,)), 1, 20000)
+    raw = b.bit_generator.random_raw(20000)
+    np.testing.assert_array_equal(got, np.where(raw >> np.uint64(63), 1.0, -1.0))
+    assert a.bit_generator.state == b.bit_generator.state
+    # mean 0 and variance 1 (exactly for the values; the frequency of +1 within 4.5 binomial sd of 1/2)
+    assert set(np.unique(got)) == {-1.0, 1.0}
+    assert abs(np.mean(got > 0) - 0.5) < 4.5 * 0.5 / np.sqrt(got.size)

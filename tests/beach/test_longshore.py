@@ -78,11 +78,15 @@ def test_mobility_vanishes_at_the_isbash_threshold_and_the_mechanism_sorts():
     assert v[0] < 0 < v[2] and v[0] < v[1] < v[2]
 
 
+@pytest.mark.parametrize("noise", ["gaussian", "two_point"])
 @pytest.mark.parametrize("seed", [1, 2, 3])
-def test_the_walk_has_the_analytic_drift_diffusion_mean_and_variance(seed):
+def test_the_walk_has_the_analytic_drift_diffusion_mean_and_variance(seed, noise):
     """Without walls in reach the scheme is exact in distribution (drift constant in y), so the standardised
     displacements z = (dy - v(d) t) / sqrt(2 D t) are N(0, 1): the tolerances are Monte Carlo ones only
-    (mean within 4.5 / sqrt(N), variance within 4.5 sqrt(2 / N))."""
+    (mean within 4.5 / sqrt(N), variance within 4.5 sqrt(2 / N)). With two-point increments the mean and
+    variance are the same exactly; z is then (2 k - n) / sqrt(n) for n = 5 (Lie) steps, k of them up (checked to
+    round-off), and its excess kurtosis is -2 / n = -0.4 instead of 0 (within 4.5 sqrt(24 / N) = 0.16 of the
+    noise's value: the wrong noise would be 11 sd away)."""
     D, t_end = 2.0, 0.5
     cfg = {"seed": seed, "processes": ["longshore_transport"],
            "domain": {"length": 4.0, "n_cells": 1, "longshore_length": 1e5, "longshore_cells": 1},
@@ -90,7 +94,9 @@ def test_the_walk_has_the_analytic_drift_diffusion_mean_and_variance(seed):
            "longshore_transport": {"shore_normal": 0.0, "diffusivity": D, "drift_speed": 10.0,
                                    "wave_directions": [200.0, 150.0], "wave_heights": [2.0, 0.4],
                                    "wave_fractions": [0.4, 0.6]},
-           "time": {"dt": 0.05, "t_end": t_end, "output_every": 10}, "output": {"snapshot_times": [0.0]}}
+           "time": {"dt": 0.1, "t_end": t_end, "output_every": 10, "splitting": "lie"},
+           "output": {"snapshot_times": [0.0]}}
+    cfg["longshore_transport"]["noise"] = noise
     b = Beach(cfg)
     ds = b.run()
     y0 = dict(zip(ds.pebble_id.values, ds.pebble_y.values))
@@ -103,6 +109,12 @@ def test_the_walk_has_the_analytic_drift_diffusion_mean_and_variance(seed):
     n = z.size
     assert abs(z.mean()) < 4.5 / math.sqrt(n)
     assert abs(z.var() - 1.0) < 4.5 * math.sqrt(2.0 / n)
+    steps = 5
+    kurtosis = float(np.mean(z ** 4) / np.mean(z ** 2) ** 2 - 3.0)
+    assert abs(kurtosis - (-2.0 / steps if noise == "two_point" else 0.0)) < 4.5 * math.sqrt(24.0 / n), kurtosis
+    if noise == "two_point":
+        k = (z * math.sqrt(steps) + steps) / 2.0  # the number of up steps
+        np.testing.assert_allclose(k, np.round(k), atol=1e-6)
 
 
 def test_threads_and_output_interval_change_nothing():

@@ -50,7 +50,7 @@ def test_records_by_cell_is_a_stable_sort_whatever_the_blocks_and_threads(blocks
 def _walk(F, status, cell, gens, memo, dt=0.01):
     code, p = law_parameters({"law": "null_point", "restoring_rate": 5.0, "fine_length": 8.0,
                               "coarse_length": 256.0, "shape_drift": 0.0}, 10.0)
-    random_walk_step(F, status, cell, F.shape[1], addresses(gens), code, p, 0.5, dt, 10.0, 10, True, *memo)
+    random_walk_step(F, status, cell, F.shape[1], addresses(gens), code, p, 0.5, dt, 10.0, 10, True, *memo, 0)
 
 
 @pytest.mark.parametrize("seed", [3, 4, 5])

@@ -135,3 +135,44 @@ def test_export_through_absorbing_boundary_matches_the_series():
         assert abs(left - exact) < 4 * sd, (seed, left, exact)
         assert abs(left - biased) > 4 * sd, (seed, left, biased)
         assert ds["exported_count"].values[-1] == n - ds["total_count"].values[-1]
+
+
+@pytest.mark.parametrize("noise", ["gaussian", "two_point"])
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_free_walk_has_the_drift_diffusion_mean_and_variance_with_either_noise(seed, noise):
+    """uniform_drift away from the walls (a drift constant in x, sizes fixed): z = (dx - v t) / sqrt(2 D t) has
+    mean 0 and variance 1 exactly with either noise (Monte Carlo tolerances: 4.5 / sqrt(N), 4.5 sqrt(2 / N)).
+    Two-point increments make z = (2 k - n) / sqrt(n) for n = 5 steps (checked to round-off) and its excess
+    kurtosis -2 / n = -0.4, the normal's 0 (within 4.5 sqrt(24 / N) = 0.16: the wrong noise is 11 sd away)."""
+    D, dt, steps, n0 = 0.5, 0.02, 5, 20000
+    cfg = {"seed": seed, "processes": ["transport"], "domain": {"length": 1000.0, "n_cells": 10},
+           "initial": {"count": n0, "length_distribution": "loguniform", "min_length": 20.0, "max_length": 80.0},
+           "transport": {"law": "uniform_drift", "diffusivity": D, "drift_speed": 0.87, "pivot_length": 40.0,
+                         "noise": noise},
+           "time": {"dt": dt, "t_end": steps * dt, "output_every": steps, "splitting": "lie"},
+           "output": {"snapshot_times": [0.0]}}
+    b = Beach(cfg)
+    ds = b.run()
+    x0 = dict(zip(ds.pebble_id.values, ds.pebble_x.values))
+    p = b.pebbles()
+    start = np.array([x0[i] for i in p["pid"]])
+    keep = (start > 10.0) & (start < 990.0)  # 10 m = 14 sd of the walk: no wall reached
+    v = 0.87 * np.log(2.0 * p["u3"][keep] / 40.0)  # the law's drift a ln(length / pivot), no shape term
+    assert np.ptp(v) > 1.0  # the drift differs by size
+    t = steps * dt
+    z = (p["x"][keep] - start[keep] - v * t) / math.sqrt(2.0 * D * t)
+    n = z.size
+    assert abs(z.mean()) < 4.5 / math.sqrt(n)
+    assert abs(z.var() - 1.0) < 4.5 * math.sqrt(2.0 / n)
+    kurtosis = float(np.mean(z ** 4) / np.mean(z ** 2) ** 2 - 3.0)
+    assert abs(kurtosis - (-2.0 / steps if noise == "two_point" else 0.0)) < 4.5 * math.sqrt(24.0 / n), kurtosis
+    if noise == "two_point":
+        k = (z * math.sqrt(steps) + steps) / 2.0  # the number of up steps
+        np.testing.assert_allclose(k, np.round(k), atol=1e-6)
+
+
+def test_an_unknown_noise_is_refused_naming_the_key_and_the_choices():
+    from beachsim.config.keys import ConfigError
+    cfg = {"processes": ["transport"], "transport": {"noise": "uniform"}}
+    with pytest.raises(ConfigError, match=r"transport\.noise.*gaussian.*two_point"):
+        Beach(cfg)

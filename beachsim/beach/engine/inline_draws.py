@@ -16,6 +16,10 @@ computes for those two draws:
   Tsang 2000, J. Stat. Softw. 5(8)) with its tail and wedge rejections, using the ziggurat tables
   numba ships for its own implementation (``numba.np.random._constants``, ported from numpy).
 
+It also holds the walks' unit increments (:func:`walk_increment`, the scene keys ``transport.noise`` and
+``longshore_transport.noise``): numpy's normal, or a two-point ``+-1`` from the top bit of one 64-bit draw
+(the simplified weak Euler scheme, below), which numpy has no draw for.
+
 The state is not copied: :func:`state_view` returns a ``uint64[4]`` view of the generator's own C
 state (low and high words of the state, then of the increment), so a kernel's draws advance the very
 generator a checkpoint saves and restores, and the draws are those the generator would have returned.
@@ -120,6 +124,35 @@ def _tail(st, rabs):
         yy = -np.log1p(-random(st))
         if yy + yy > xx * xx:
             return -(_NOR_R + xx) if (rabs >> np.uint64(8)) & np.uint64(1) else _NOR_R + xx
+
+
+#: the walks' unit increments (scene keys ``transport.noise``, ``longshore_transport.noise``); code = index
+NOISES = ("gaussian", "two_point")
+
+
+@numba.njit(inline="always")
+def two_point(st):
+    """``+1.0`` or ``-1.0`` with probability 1/2 each: the top bit of one 64-bit draw.
+
+    The increment of the *simplified weak Euler scheme* (Kloeden & Platen 1992, Numerical Solution of
+    Stochastic Differential Equations, Springer, section 14.1): a walk step ``sqrt(2 D dt) xi`` with a
+    two-point ``xi`` has the mean (0), variance (``2 D dt``) and third moment (0) of the Gaussian step, so the
+    scheme keeps Euler-Maruyama's weak order 1 for smooth coefficients; only the fourth moment differs
+    (1 against 3), which the sum of ``n`` steps brings to within ``-2 / n`` of the Gaussian's excess kurtosis.
+    It is not a strong (pathwise) approximation. On this machine it costs about 1 ns against the normal's
+    about 5 (``benchmarks/bench_machine.py``).
+    """
+    return 1.0 if next_uint64(st) >> np.uint64(63) else -1.0
+
+
+@numba.njit(inline="always")
+def walk_increment(st, noise):
+    """A walk step's unit increment by the code ``noise`` (:data:`NOISES`): 0 a standard normal
+    (:func:`standard_normal`, numpy's), 1 two-point ``+-1`` (:func:`two_point`). One 64-bit draw either way
+    (the normal more on its 0.7 % of rejections)."""
+    if noise == 0:
+        return standard_normal(st)
+    return two_point(st)
 
 
 def state_view(gen: np.random.Generator) -> np.ndarray:

@@ -10,7 +10,7 @@ the drift law and the walk (:func:`beachsim.beach.processes.transport.drift_velo
 streamed once per step less, and nothing is re-read from memory between the two.
 
 What changes against the general path is only *which* random numbers a draw takes: the second
-half-step's normal of a pebble comes from its cell block's pairing stream (after that block's shuffle
+half-step's increment of a pebble comes from its cell block's pairing stream (after that block's shuffle
 uniforms, in pairing order) instead of from its position block's transport stream. Each stream's work
 is fixed, so the output does not depend on the thread count; it is statistically the same Markov
 chain (``tests/beach/test_fast_path.py``, ``docs/performance.md``). :mod:`beachsim.beach.fast_path`
@@ -24,31 +24,31 @@ import numba
 import numpy as np
 from numba import prange
 
-from beachsim.beach.engine.inline_draws import standard_normal, stream_state
+from beachsim.beach.engine.inline_draws import stream_state
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
 from beachsim.beach.engine.state import ACTIVE, SAND, TAU, U1, U2, U3, X, cell_index, pebble_volume
 from beachsim.beach.processes.abrasion_kernels import ST_FAIL, ST_PAIRS, ST_SAND, ST_SUB, shuffle_cell
-from beachsim.beach.processes.transport import drift_velocity_ln, ln_length, reflect
+from beachsim.beach.processes.transport import drift_velocity_ln, ln_length, reflect, walked
 from beachsim.box.shape_time import shape_time_increment
 from beachsim.box.unified import STEP_TOO_LARGE, VANISHED, pair_step_substepped
 
 
 @numba.njit(inline="always")
-def _walked(x, u1, u2, u3, g, walk, law, p, dt, sig, length, ln_memo, u3_memo, k):
+def _walked(x, u1, u2, u3, g, walk, law, p, dt, sig, length, ln_memo, u3_memo, k, noise):
     """``x`` after the half-step of the drift law and the walk (the transport kernel's update), its log memo at ``k``."""
     if not walk:
         return x
     lnl = ln_length(u3)
     ln_memo[k] = lnl  # the next step's first half-step reads position k with this size: no log there
     u3_memo[k] = u3
-    x += drift_velocity_ln(law, p, x, u1, u2, u3, lnl) * dt + sig * standard_normal(g)
+    x = walked(x, drift_velocity_ln(law, p, x, u1, u2, u3, lnl), dt, sig, g, noise)
     return reflect(x, length, True)
 
 
 @numba.njit(parallel=True, cache=True)
 def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, nu_s, nu_r, law, scheme, max_rel,
                      max_sub, sand, track_tau, sand_volume, stats, walk, tlaw, tp, D, dt_walk, length, ln_memo,
-                     u3_memo, cursor, acc, quota, ahead=PREFETCH_DISTANCE):
+                     u3_memo, noise, cursor, acc, quota, ahead=PREFETCH_DISTANCE):
     """One fused pass over the cells: each cell shuffled, its pairs abraded and walked, written once.
 
     Stream ``s`` of ``streams`` serves the ``s``-th block of cells. Per cell ``c`` (records
@@ -58,7 +58,7 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
     2. for each pair ``(k, k+1)`` of that order: its records are read (the records ``ahead`` pebbles further
        are asked for), the pair is advanced by ``h`` of box time, its volume loss and any
        pebble ground to sand go to the cell's sand, shape time grows (``track_tau``), and with ``walk``
-       each pebble still active takes the transport half-step ``dt_walk`` (one normal draw); the two are
+       each pebble still active takes the transport half-step ``dt_walk`` (one unit increment); the two are
        written to the state's columns ``k, k+1``;
     3. an odd one out is copied and walked.
 
@@ -80,6 +80,8 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
         diffusivity (m^2 per time unit), half-step (time units) and domain length (m).
     ln_memo, u3_memo : (capacity,) float64
         The transport process's remembered logs of sizes by position (written for the next step).
+    noise : int
+        The walk's unit increment (:data:`beachsim.beach.engine.inline_draws.NOISES`: 0 normal, 1 two-point).
     cursor, acc, quota
         As :func:`beachsim.beach.processes.abrasion_kernels.pair_and_abrade`.
     """
@@ -139,10 +141,11 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
                     tb += shape_time_increment(h, b3, w[5])
                 xa, xb = R[i, X], R[j, X]
                 if sa == ACTIVE:
-                    xa = _walked(xa, w[0], w[1], w[2], g, walk, tlaw, tp, dt_walk, sig, length, ln_memo, u3_memo, k)
+                    xa = _walked(xa, w[0], w[1], w[2], g, walk, tlaw, tp, dt_walk, sig, length, ln_memo, u3_memo, k,
+                                 noise)
                 if sb == ACTIVE:
                     xb = _walked(xb, w[3], w[4], w[5], g, walk, tlaw, tp, dt_walk, sig, length, ln_memo, u3_memo,
-                                 k + 1)
+                                 k + 1, noise)
                 F[X, k], F[U1, k], F[U2, k], F[U3, k], F[TAU, k] = xa, w[0], w[1], w[2], ta
                 F[X, k + 1], F[U1, k + 1], F[U2, k + 1], F[U3, k + 1], F[TAU, k + 1] = xb, w[3], w[4], w[5], tb
                 for r in range(TAU + 1, nf):  # hot rows a scene may add after the engine's
@@ -167,7 +170,7 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
                 for r in range(nf):
                     F[r, k] = R[i, r]
                 x = _walked(R[i, X], R[i, U1], R[i, U2], R[i, U3], g, walk, tlaw, tp, dt_walk, sig, length, ln_memo,
-                            u3_memo, k)
+                            u3_memo, k, noise)
                 F[X, k] = x
                 slot[k] = np.int32(R[i, nf])
                 status[k] = ACTIVE

@@ -7,8 +7,9 @@ On a 2D beach the transport operator runs the cross-shore walk
 forcing scales them), :func:`walk_across_and_along` moves each pebble across and then along the
 shore while its record is in cache. Measured (``benchmarks/bench_longshore.py``): that saves 1 to
 2.5 ns per pebble-step at 10^6 pebbles, one state pass; what remains of the longshore walk's 9 to 12
-ns is its own arithmetic (a normal draw about 3.5 ns, the drift 2, the flat cell 2, the walls 1, in
-cache), the reason a 2D step costs 1.0 to 1.2 times the 1D one.
+ns is its own arithmetic (a normal draw about 3.5 ns, about 1 with ``longshore_transport.noise =
+"two_point"``; the drift 2, the flat cell 2, the walls 1, in cache), the reason a 2D step costs 1.0 to 1.2
+times the 1D one with normal increments.
 
 The output is the general path's bit for bit: both kernels serve the ``s``-th slice of the
 pebbles from stream ``s`` of their own role, so a pebble takes its cross-shore draws from the
@@ -34,13 +35,13 @@ from beachsim.beach.processes.transport import Transport, walked_x
 @numba.njit(parallel=True, cache=True)
 def walk_across_and_along(F, status, cell, n, t_streams, law, p, D, dt, length, reflect_offshore, ln_memo, u3_memo,
                           yr, l_streams, weights, coefs, D_y, ly, n_x, n_y, open_start, open_end, count_out,
-                          volume_out):
+                          volume_out, noise, noise_y):
     """One step of every active pebble across (``x``) and then along (``y``) the shore.
 
     The arguments are those of :func:`beachsim.beach.processes.transport.random_walk_step` (``t_streams``
     its streams, ``D`` its diffusivity) followed by those of
     :func:`beachsim.beach.processes.longshore.longshore_walk_step` (``l_streams``, ``D_y``); ``dt`` is both
-    steps'. Both stream sets must have the same length. Sets ``x``, ``y``, the flat cell, and ``EXPORTED``
+    steps', ``noise`` and ``noise_y`` the two walks' unit increments (0 normal, 1 two-point). Both stream sets must have the same length. Sets ``x``, ``y``, the flat cell, and ``EXPORTED``
     with the per-stream counts of the longshore ends exactly as the two kernels one after the other.
     """
     n_streams = t_streams.shape[0]
@@ -56,9 +57,9 @@ def walk_across_and_along(F, status, cell, n, t_streams, law, p, D, dt, length, 
         for i in range(s * n // n_streams, (s + 1) * n // n_streams):
             if status[i] != ACTIVE:
                 continue
-            x = walked_x(F, i, gt, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo)
+            x = walked_x(F, i, gt, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo, noise)
             F[X, i] = x
-            y, end = walked_y(F, i, yr, gl, weights, coefs, D_y, dt, sig_y, ly, open_start, open_end)
+            y, end = walked_y(F, i, yr, gl, weights, coefs, D_y, dt, sig_y, ly, open_start, open_end, noise_y)
             F[yr, i] = y
             if end >= 0:
                 book_exit(F, i, status, s, end, count_out, volume_out)
@@ -91,7 +92,7 @@ class WalkAcrossAndAlong:
                               tr.p, tr.params["diffusivity"], dt, tr.ctx.length, tr.reflect_offshore, ln_memo,
                               u3_memo, state.hot_row("y"), c.stream_states("longshore"), ls.weights, ls.coefs,
                               ls.params["diffusivity"], c.longshore_length, c.n_x, c.n_y, o0, o1, ls._counts,
-                              ls._volumes)
+                              ls._volumes, tr.noise, ls.noise)
         ls.end_step(state)
 
 

@@ -5,7 +5,11 @@ process) with b-axis ``d = 2 u2`` moves by
 
     dy = v(d) dt + sqrt(2 D_y dt) xi,      xi ~ N(0, 1)
 
-(exact in distribution: the drift does not depend on ``y``), with the drift
+(exact in distribution: the drift does not depend on ``y``; with ``noise =
+"two_point"`` the increment ``xi`` is ``+-1`` with probability 1/2 each, the
+simplified weak Euler scheme of
+:func:`beachsim.beach.engine.inline_draws.two_point`: the same mean and
+variance, about 4 ns less per pebble and step), with the drift
 summed over the wave climate's classes ``k`` (direction from ``theta_k``,
 height ``H_k``, fraction of time ``f_k``):
 
@@ -63,7 +67,7 @@ import numpy as np
 from numba import prange
 
 from beachsim.beach.engine.diagnostics import transect_bearing
-from beachsim.beach.engine.inline_draws import random, standard_normal, stream_state
+from beachsim.beach.engine.inline_draws import NOISES, random, stream_state, walk_increment
 from beachsim.beach.engine.longshore_grid import longshore_bearing
 from beachsim.beach.engine.process import N_STREAMS, Context, Process
 from beachsim.beach.engine.state import ACTIVE, EXPORTED, U1, U2, U3, X, PebbleState, cell_index, pebble_volume
@@ -145,16 +149,17 @@ def flat_cell(x, y, inv_dx, n_x, inv_dy, n_y):
 # the step of one pebble, shared by longshore_walk_step and the fused walk across and along the shore
 # (beachsim.beach.processes.fused_walk), so that both draw the same numbers in the same order
 @numba.njit(inline="always")
-def walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end):
+def walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end, noise):
     """``(y, end)`` of pebble ``i`` after one longshore step (:func:`longshore_walk_step`; ``sig = sqrt(2 D dt)``).
 
     ``end`` is -1 if the pebble stays, else the open end it left through (0: ``y = 0``, 1: ``y = L_y``).
-    Draws from the inline stream ``g``: one normal, and a uniform for a Brownian-bridge crossing.
+    Draws from the inline stream ``g``: one unit increment (``noise``: 0 normal, 1 two-point), and a uniform for a
+    Brownian-bridge crossing.
     """
     y0 = F[yr, i]
     y = y0 + longshore_velocity(2e-3 * F[U2, i], weights, coefs) * dt
     if sig > 0.0:
-        y += sig * standard_normal(g)
+        y += sig * walk_increment(g, noise)
     y = _wall(y, ly, open_start, open_end)
     end = -1
     if y < 0.0:
@@ -173,13 +178,14 @@ def walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end):
 
 @numba.njit(parallel=True, cache=True)
 def longshore_walk_step(F, status, cell, yr, n, streams, weights, coefs, D, dt, ly, n_y,
-                        length, n_x, open_start, open_end, count_out, volume_out):
+                        length, n_x, open_start, open_end, count_out, volume_out, noise):
     """One step of every active pebble along ``y``; stream ``s`` serves the ``s``-th slice of the pebbles.
 
     ``F[yr]`` (the hot row of ``y``, m) is updated, ``cell`` rewritten as the flat index; a pebble that left through an
     open end is flagged ``EXPORTED`` and counted in ``count_out[stream, end]``, ``volume_out[stream, end]``
     (end 0: ``y = 0``, 1: ``y = L_y``; the caller sums the streams in order, so the totals do not depend on
-    the threads).
+    the threads). ``noise``: the walk's unit increment (:data:`~beachsim.beach.engine.inline_draws.NOISES`: 0 normal,
+    1 two-point).
     """
     n_streams = streams.shape[0]
     sig = math.sqrt(2.0 * D * dt)
@@ -190,7 +196,7 @@ def longshore_walk_step(F, status, cell, yr, n, streams, weights, coefs, D, dt, 
         for i in range(st * n // n_streams, (st + 1) * n // n_streams):
             if status[i] != ACTIVE:
                 continue
-            y, end = walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end)
+            y, end = walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end, noise)
             F[yr, i] = y
             if end >= 0:
                 book_exit(F, i, status, st, end, count_out, volume_out)
@@ -290,6 +296,9 @@ class LongshoreTransport(Process):
                               "(reflects; supply's pebbles enter in its cell)", choices=BOUNDARIES),
         "end_boundary": Key("str", "closed", "-", "the boundary y = longshore_length (as start_boundary)",
                             choices=BOUNDARIES),
+        "noise": Key("str", "gaussian", "-", "the walk's increments: gaussian (normal) or two_point (+-1 with "
+                     "probability 1/2, the simplified weak Euler scheme: same mean and variance, about 4 ns less per "
+                     "pebble and step; docs/accuracy.md)", choices=NOISES),
     }
     operator = "transport"
     # the cross-shore processes first: this one rewrites the flat cell from (x, y) and drops what they exported
@@ -322,6 +331,7 @@ class LongshoreTransport(Process):
         self.weights = side * climate_weights(p, self.shore_normal)
         self.coefs = mobility_coefficients(p["wave_heights"], p["density"] / p["water_density"],
                                            p["isbash_coefficient"])
+        self.noise = NOISES.index(p["noise"])
         self._counts = np.zeros((N_STREAMS, 2), dtype=np.int64)
         self._volumes = np.zeros((N_STREAMS, 2))
         self._side = side
@@ -393,7 +403,7 @@ class LongshoreTransport(Process):
         c = self.ctx
         longshore_walk_step(state.F, state.status, state.cell, state.hot_row("y"), state.n, c.stream_states("longshore"),
                             self.weights, self.coefs, self.params["diffusivity"], dt, c.longshore_length, c.n_y,
-                            c.length, c.n_x, o0, o1, self._counts, self._volumes)
+                            c.length, c.n_x, o0, o1, self._counts, self._volumes, self.noise)
         self.end_step(state)
 
     def begin_step(self, state: PebbleState, t: float, dt: float) -> None:

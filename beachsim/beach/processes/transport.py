@@ -4,7 +4,11 @@ A pebble at ``x`` (m) with half-axes ``u1 <= u2 <= u3`` (mm) moves by
 
     dx = v(x, length, flatness) dt + sqrt(2 D dt) xi,      xi ~ N(0, 1)
 
-(Euler-Maruyama; exact in distribution for a drift constant over the step),
+(Euler-Maruyama; exact in distribution for a drift constant over the step;
+with ``noise = "two_point"`` the increment ``xi`` is ``+-1`` with probability
+1/2 each instead, the simplified weak Euler scheme of
+:func:`beachsim.beach.engine.inline_draws.two_point`: same weak order, about
+4 ns less per pebble and step, no longer exact for a constant drift),
 with ``length = 2 u3`` (mm), ``flatness = y2 - y1`` (0 for spheres and rods,
 up to 1 for thin discs) and the drift law
 
@@ -45,7 +49,7 @@ import numba
 import numpy as np
 from numba import prange
 
-from beachsim.beach.engine.inline_draws import random, standard_normal, stream_state
+from beachsim.beach.engine.inline_draws import NOISES, random, stream_state, walk_increment
 from beachsim.beach.engine.process import Context, Process
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, X, PebbleState, cell_index
 from beachsim.beach.engine.variables import Input, Stream
@@ -218,14 +222,22 @@ def reflect(x, length, reflect_offshore):
     return x
 
 
+@numba.njit(inline="always")
+def walked(x, v, dt, sig, g, noise):
+    """``x + (v dt + sig xi)``: the Euler-Maruyama step of the cross-shore walk (both paths),
+    ``xi`` one unit increment from the inline stream ``g`` (``noise``: 0 normal, 1 two-point;
+    :func:`beachsim.beach.engine.inline_draws.walk_increment`)."""
+    return x + (v * dt + sig * walk_increment(g, noise))  # this association: the step's numbers since issue 13
+
+
 # the step of one pebble, shared by random_walk_step and the fused walk across and along the shore
 # (beachsim.beach.processes.fused_walk), so that both draw the same numbers in the same order
 @numba.njit(inline="always")
-def walked_x(F, i, g, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo):
+def walked_x(F, i, g, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo, noise):
     """``x`` (m) of pebble ``i`` after one Euler-Maruyama step (:func:`random_walk_step`; ``sig = sqrt(2 D dt)``).
 
-    Draws from the inline stream ``g``: one normal, and a uniform for the Brownian bridge at an absorbing
-    seaward edge. A result ``< 0`` has left through it.
+    Draws from the inline stream ``g``: one unit increment (``noise``: 0 normal, 1 two-point), and a uniform
+    for the Brownian bridge at an absorbing seaward edge. A result ``< 0`` has left through it.
     """
     x = F[X, i]
     u3 = F[U3, i]
@@ -235,7 +247,7 @@ def walked_x(F, i, g, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_
         lnl = ln_length(u3)
         ln_memo[i] = lnl
         u3_memo[i] = u3
-    x += drift_velocity_ln(law, p, x, F[U1, i], F[U2, i], u3, lnl) * dt + sig * standard_normal(g)
+    x = walked(x, drift_velocity_ln(law, p, x, F[U1, i], F[U2, i], u3, lnl), dt, sig, g, noise)
     x = reflect(x, length, reflect_offshore)
     if not reflect_offshore and x >= 0.0:
         # Brownian bridge: a path from x0 to x may have crossed 0 within the step, with
@@ -247,7 +259,8 @@ def walked_x(F, i, g, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_
 
 
 @numba.njit(parallel=True, cache=True)
-def random_walk_step(F, status, cell, n, streams, law, p, D, dt, length, n_cells, reflect_offshore, ln_memo, u3_memo):
+def random_walk_step(F, status, cell, n, streams, law, p, D, dt, length, n_cells, reflect_offshore, ln_memo, u3_memo,
+                     noise):
     """One Euler-Maruyama step of every active pebble; stream ``s`` serves the ``s``-th slice of pebbles.
 
     ``ln_memo``, ``u3_memo`` (capacity float64, scratch kept between calls) remember, for each
@@ -276,6 +289,10 @@ def random_walk_step(F, status, cell, n, streams, law, p, D, dt, length, n_cells
         Domain length (m) and cell count.
     reflect_offshore : bool
         True: ``x = 0`` reflects; False: crossings (including Brownian-bridge ones) end at ``x < 0``.
+    ln_memo, u3_memo : (capacity,) float64
+        The remembered logs (above).
+    noise : int
+        The walk's unit increment (:data:`beachsim.beach.engine.inline_draws.NOISES`): 0 normal, 1 two-point.
     """
     n_streams = streams.shape[0]
     sig = math.sqrt(2.0 * D * dt)
@@ -285,7 +302,7 @@ def random_walk_step(F, status, cell, n, streams, law, p, D, dt, length, n_cells
         for i in range(s * n // n_streams, (s + 1) * n // n_streams):
             if status[i] != ACTIVE:
                 continue
-            x = walked_x(F, i, g, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo)
+            x = walked_x(F, i, g, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo, noise)
             F[X, i] = x
             cell[i] = cell_index(x, inv_dx, n_cells)
 
@@ -316,6 +333,9 @@ class Transport(Process):
                                "backwash return k (L - x_eq) is weighted by the rollability S/I = y1/y2, so "
                                "discs and blades strand up-beach of spheres and rods of the same length; "
                                "none: size only)", choices=SHAPE_SELECTIONS),
+        "noise": Key("str", "gaussian", "-", "the walk's increments: gaussian (normal, Euler-Maruyama) or two_point "
+                     "(+-1 with probability 1/2, the simplified weak Euler scheme: same weak order, about 4 ns less "
+                     "per pebble and step; docs/accuracy.md)", choices=NOISES),
     }
     operator = "transport"
     clock = "transport"  # a time forcing scales the drift and the walk (beachsim.beach.processes.forcing)
@@ -331,6 +351,7 @@ class Transport(Process):
     def __init__(self, cfg, ctx: Context):
         super().__init__(cfg, ctx)
         self.law, self.p = law_parameters(self.params, ctx.length)
+        self.noise = NOISES.index(self.params["noise"])
         self._ln_memo = self._u3_memo = np.zeros(0)  # logs of sizes kept between half-steps (random_walk_step)
 
     @classmethod
@@ -384,7 +405,7 @@ class Transport(Process):
         self.memo(state)
         random_walk_step(state.F, state.status, state.cell, state.n, self.ctx.stream_states("transport"), self.law,
                    self.p, self.params["diffusivity"], dt, self.ctx.length, self.ctx.n_cells,
-                   self.reflect_offshore, self._ln_memo, self._u3_memo)
+                   self.reflect_offshore, self._ln_memo, self._u3_memo, self.noise)
 
     def attrs(self) -> dict:
         return {"segregation_number": segregation_number(self.params, self.ctx.length),
