@@ -160,30 +160,35 @@ def _compare(n, configs, repeat):
     return out
 
 
-def _end_to_end(n=10**7, steps=(4, 12)):
+def _end_to_end(n=10**7, steps=(4, 12), noises=("gaussian", "two_point")):
     """Wall time of a whole in-memory ``Beach.run`` of ``combined`` with ``n`` pebbles, Euler, no snapshots.
 
     Runs of ``steps[0]`` and ``steps[1]`` steps (two output records each) give the cost per step (their
     difference over the extra steps) and the fixed cost (the population, the outputs); the 1000-step time
-    is projected from them, on 1 and 2 threads."""
+    is projected from them, on 1 and 2 threads, for each walk noise (``transport.noise``; the noises'
+    runs interleaved, so that both see the same host). Returns {(threads, noise): figures}."""
     from beachsim.beach import Beach
 
     res = {}
     for threads in (1, 2):
-        walls, loops = [], []
+        walls = {z: [] for z in noises}
+        loops = {z: [] for z in noises}
         for k in (2,) + tuple(steps):  # the first run warms up (compilation, the first huge pages); not used
-            cfg = _combined(n, threads)
-            cfg["abrasion"] = dict(cfg["abrasion"], scheme="euler")
-            cfg["time"] = dict(cfg["time"], t_end=k * cfg["time"]["dt"], output_every=k)
-            t0 = time.perf_counter()
-            ds = Beach(cfg).run()
-            walls.append(time.perf_counter() - t0)
-            loops.append(float(ds.attrs["wall_seconds"]))  # the driver's loop: steps and the output records
-        walls, loops = walls[1:], loops[1:]
-        per = (loops[1] - loops[0]) / (steps[1] - steps[0])
-        fixed = walls[0] - steps[0] * per
-        res[threads] = dict(walls=walls, per_step=per, fixed=fixed, projected=fixed + 1000 * per,
-                            ns=per / n * 1e9, path=str(ds.attrs["step_path"]))
+            for z in noises:
+                cfg = _combined(n, threads)
+                cfg["abrasion"] = dict(cfg["abrasion"], scheme="euler")
+                cfg["transport"] = dict(cfg["transport"], noise=z)
+                cfg["time"] = dict(cfg["time"], t_end=k * cfg["time"]["dt"], output_every=k)
+                t0 = time.perf_counter()
+                ds = Beach(cfg).run()
+                walls[z].append(time.perf_counter() - t0)
+                loops[z].append(float(ds.attrs["wall_seconds"]))  # the driver's loop: steps and output records
+        for z in noises:
+            w, lp = walls[z][1:], loops[z][1:]
+            per = (lp[1] - lp[0]) / (steps[1] - steps[0])
+            fixed = w[0] - steps[0] * per
+            res[threads, z] = dict(walls=w, per_step=per, fixed=fixed, projected=fixed + 1000 * per,
+                                   ns=per / n * 1e9, path=str(ds.attrs["step_path"]))
     return res
 
 
@@ -536,14 +541,17 @@ def run(quick: bool = False) -> str:
               "snapshots, in memory (`_end_to_end`): measured on runs of "
               "4 and 12 steps (the difference gives "
               "the cost per step, the rest the fixed cost: population and two output records), then projected "
-              "to 1000 steps:", "",
-              "| threads | path | wall s (4 / 12 steps) | per step s | ns per pebble-step | fixed s | "
-              "1000 steps, projected |", "|---|---|---|---|---|---|---|"]
-    for t, e in e2e.items():
-        lines.append(f"| {t} | {e['path']} | {e['walls'][0]:.1f} / {e['walls'][1]:.1f} | {e['per_step']:.3f} | "
-                     f"{e['ns']:.1f} | {e['fixed']:.1f} | **{e['projected'] / 60:.1f} min** |")
-    lines += ["", f"Target of issue 27: under 7 minutes on two threads: "
-              f"{'met' if e2e[2]['projected'] < 420 else 'not met'} ({e2e[2]['projected'] / 60:.1f} min)."]
+              "to 1000 steps; with the walk's normal increments (the default) and with two-point ones "
+              "(`transport.noise = \"two_point\"`, the simplified weak Euler scheme; its accuracy is in "
+              "`docs/accuracy.md`), the two runs interleaved:", "",
+              "| threads | walk noise | path | wall s (4 / 12 steps) | per step s | ns per pebble-step | fixed s | "
+              "1000 steps, projected |", "|---|---|---|---|---|---|---|---|"]
+    for (t, z), e in e2e.items():
+        lines.append(f"| {t} | {z} | {e['path']} | {e['walls'][0]:.1f} / {e['walls'][1]:.1f} | "
+                     f"{e['per_step']:.3f} | {e['ns']:.1f} | {e['fixed']:.1f} | **{e['projected'] / 60:.1f} min** |")
+    lines += ["", "Target of issue 27: under 7 minutes on two threads: " + "; ".join(
+        f"{z} {'met' if e2e[2, z]['projected'] < 420 else 'not met'} ({e2e[2, z]['projected'] / 60:.1f} min)"
+        for z in ("gaussian", "two_point") if (2, z) in e2e) + "."]
     if mem:
         lines += ["", f"Memory at N = 10^7: the state arrays with the pairing buffer take {mem['0']['state']:.0f} "
                   f"bytes per pebble (capacity 1.25 N); the peak resident memory of a 2-step run grows by "

@@ -42,8 +42,10 @@ def _variants(n, threads, scheme="euler"):
     two["longshore_transport"] = {"shore_normal": 36.7, "diffusivity": 100.0, "drift_speed": 500.0,
                                   "wave_directions": [225.0, 180.0], "wave_heights": [3.0, 1.0],
                                   "wave_fractions": [0.1, 0.4756]}
+    two_point = copy.deepcopy(two)
+    two_point["longshore_transport"]["noise"] = "two_point"
     return {"1D (200 cells)": (one, True), "2D (20 x 10 cells)": (two, True),
-            "2D, two passes": (two, False)}
+            "2D, two passes": (two, False), "2D, two-point longshore walk": (two_point, True)}
 
 
 def _transport_steps(procs, fused):
@@ -84,6 +86,61 @@ def measure(n, threads, repeat, scheme="euler"):
     return {name: (b[0] / n * 1e9, b[1] / n * 1e9) for name, b in best.items()}
 
 
+CHESIL_REDUCED = ["initial.count=3000", "domain.longshore_cells=7", "domain.n_cells=1", "time.t_end=200",
+                  "time.output_every=400", "output.diagnostics=['count', 'mean_length']"]
+
+
+def noise_accuracy(seeds=range(8)) -> str:
+    """The longshore profile of mean length of the reduced Chesil scene (the suite's, ``CHESIL_REDUCED``) with the
+    longshore walk's normal and two-point increments, over independent seeds: a markdown section."""
+    import warnings
+
+    from scipy import stats
+
+    from beachsim.beach import Beach
+    from beachsim.beach.longshore_stats import is_monotone, longshore_profile
+    from beachsim.scenes.load import load_scene
+
+    def config(seed, noise):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return load_scene("chesil_longshore", CHESIL_REDUCED + [f"seed={seed}",
+                                                                   f"longshore_transport.noise={noise}"]).config
+
+    for noise in ("gaussian", "two_point"):  # warm-up: compilation out of the wall times
+        Beach(config(199, noise)).run()
+    prof, mono, wall = {}, {}, {}
+    for noise in ("gaussian", "two_point"):
+        rows, ok, w = [], 0, 0.0
+        for sd in seeds:
+            t0 = time.perf_counter()
+            ds = Beach(config(200 + sd, noise)).run()
+            w += time.perf_counter() - t0
+            _, m, _ = longshore_profile(ds, t_min=100.0)
+            rows.append(m)
+            ok += bool(is_monotone(m))
+        prof[noise], mono[noise], wall[noise] = np.array(rows), ok, w / len(seeds)
+    g, t = prof["gaussian"], prof["two_point"]
+    lines = ["### Accuracy of the two-point longshore walk", "",
+             f"The reduced Chesil scene of the suite (`chesil_longshore` with {', '.join(CHESIL_REDUCED)}; its "
+             "longshore step sd sqrt(2 D_y dt / 2) = 707 m against cells of 4 km), "
+             f"{len(seeds)} seeds per noise (other seeds for each): the mean length (mm) over the stationary "
+             "records (t >= 100) of each longshore cell, mean over the seeds ± 2 standard errors, and Welch's "
+             "p-value of the difference per cell.", "",
+             "| longshore cell | normal increments | two-point increments | difference | p |", "|---|---|---|---|---|"]
+    for c in range(g.shape[1]):
+        a, b = g[:, c], t[:, c]
+        se = lambda v: 2.0 * v.std(ddof=1) / np.sqrt(v.size)  # noqa: E731
+        diff_se = 2.0 * np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+        p = stats.ttest_ind(a, b, equal_var=False).pvalue
+        lines.append(f"| {c} | {a.mean():.2f} ± {se(a):.2f} | {b.mean():.2f} ± {se(b):.2f} | "
+                     f"{b.mean() - a.mean():+.2f} ± {diff_se:.2f} | {p:.2f} |")
+    lines += ["", f"Monotone profile: {mono['gaussian']} of {len(seeds)} seeds with normal increments, "
+              f"{mono['two_point']} of {len(seeds)} with two-point ones; wall time per run {wall['gaussian']:.2f} s "
+              f"and {wall['two_point']:.2f} s (compiled).", ""]
+    return "\n".join(lines)
+
+
 def run(quick: bool = False) -> str:
     from benchmarks.run_all import cpu_name
 
@@ -108,7 +165,11 @@ def run(quick: bool = False) -> str:
             "CPU time, 2 threads: wall time (`python -m benchmarks.bench_longshore`). On the 2D beach the "
             "transport operator walks each pebble across and then along the shore in one pass "
             "(`beachsim.beach.processes.fused_walk`, the same numbers as two passes); \"two passes\" is the "
-            "cross-shore walk and then the longshore walk, as before.\n\n" + "\n".join(rows) + "\n")
+            "cross-shore walk and then the longshore walk, as before; \"two-point longshore walk\" is the 2D beach "
+            "with `longshore_transport.noise = \"two_point\"` (the simplified weak Euler scheme: the same mean and "
+            "variance of the longshore step; its accuracy is in `docs/accuracy.md`), the cross-shore walk's "
+            "increments normal in every variant.\n\n" + "\n".join(rows) + "\n\n" +
+            noise_accuracy(range(3) if quick else range(8)))
 
 
 if __name__ == "__main__":

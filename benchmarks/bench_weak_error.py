@@ -293,7 +293,9 @@ def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
              f"its own error is about the difference to dt = {2 * dt_ref:g} (row marked ref/2). Statistics over "
              "the active pebbles: mean y1, mean y2, mean length (mm), count, mean position x (m), grading = "
              "corr(x, ln length); W1 on the pooled y1, length (mm) and x (m). `max_rel_change` is the scene's. "
-             "Cost: wall seconds per run (compiled, warm), and steps.", "",
+             "Cost: wall seconds per run (compiled, warm), and steps. Rows with the walk noise `two_point` "
+             "(`transport.noise`: increments +-1 instead of normal ones, the simplified weak Euler scheme) are "
+             "against the same (normal-increment) reference.", "",
              "![weak error, beach](figures/weak_error_beach.png)", ""]
     # warm-up (compilation) outside the timings
     beach_sample(beach_scene("combined", scale=0.01, seed=0, settings={"time.dt": 0.05}, t_end=0.1))
@@ -309,19 +311,22 @@ def _beach_part(quick: bool, plt) -> tuple[list[str], dict]:
         lines += [f"**{name}** (reference: {n_ref:.0f} pebbles at t_end, {wall_ref / len(seeds):.2f} s per run)", "",
                   "| splitting | scheme | dt | mean y1 | mean y2 | mean length (mm) | count | mean x (m) | grading | "
                   "W1 y1 | W1 length (mm) | W1 x (m) | wall s / run |", "|---" * 13 + "|"]
-        variants = [(sp, "euler", dt) for sp in ("lie", "strang") for dt in dts + [2 * dt_ref]]
-        variants += [("strang", "rk4", dts[-1]), ("strang", "rk4", dts[1])]
-        for sp, sch, dt in variants:
+        variants = [(sp, "euler", dt, "gaussian") for sp in ("lie", "strang") for dt in dts + [2 * dt_ref]]
+        variants += [("strang", "rk4", dts[-1], "gaussian"), ("strang", "rk4", dts[1], "gaussian")]
+        if "transport" in beach_scene(name, scale=scale, seed=0, settings={}).get("processes", []):
+            variants += [("strang", "euler", dt, "two_point") for dt in dts]
+        for sp, sch, dt, noise in variants:
             smps, wall = [], 0.0
             for sd in seeds:
                 smp, w = beach_sample(beach_scene(name, scale=scale, seed=sd, settings={
-                    "time.dt": dt, "time.splitting": sp, "abrasion.scheme": sch}))
+                    "time.dt": dt, "time.splitting": sp, "abrasion.scheme": sch, "transport.noise": noise}))
                 smps.append(smp)
                 wall += w
             r = beach_weak_errors(smps, refs)
             r["wall_s"] = wall / len(seeds)
-            results[(name, sp, sch, dt)] = r
+            results[(name, sp, sch, dt) + (() if noise == "gaussian" else (noise,))] = r
             tag = " (ref/2)" if dt == 2 * dt_ref else ""
+            tag += ", two-point walk" if noise == "two_point" else ""
             lines.append(f"| {sp} | {sch} | {dt:g}{tag} | {_fmt(*r['mean_y1'])} | {_fmt(*r['mean_y2'])} | "
                          f"{_fmt(*r['mean_length'])} | {_fmt(*r['count'])} | {_fmt(*r['mean_x'])} | "
                          f"{_fmt(*r['grading'])} | {_fmt(r['W1_y1'])} | {_fmt(r['W1_length'])} | {_fmt(r['W1_x'])} | "
