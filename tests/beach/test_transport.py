@@ -90,11 +90,14 @@ def test_segregation_number():
 
 
 @settings(max_examples=15)
-@given(seed=st.integers(0, 2**32), d=st.floats(0.01, 50.0), dt=st.floats(0.01, 0.5))
-def test_reflecting_walls_keep_pebbles_inside(seed, d, dt):
-    """Whatever the step (even steps longer than L), reflection keeps 0 <= x <= L and nobody leaves."""
+@given(seed=st.integers(0, 2**32), d=st.floats(0.01, 50.0), dt=st.floats(0.01, 0.5),
+       noise=st.sampled_from(["gaussian", "two_point"]))
+def test_reflecting_walls_keep_pebbles_inside(seed, d, dt, noise):
+    """Whatever the step (even steps longer than L) and the increments, reflection keeps 0 <= x <= L and nobody
+    leaves."""
     cfg = {"seed": seed, "processes": ["transport"], "domain": {"length": 1.0, "n_cells": 5},
-           "initial": {"count": 200}, "transport": {"law": "uniform_drift", "diffusivity": d, "drift_speed": 3.0},
+           "initial": {"count": 200}, "transport": {"law": "uniform_drift", "diffusivity": d, "drift_speed": 3.0,
+                                                    "noise": noise},
            "time": {"dt": dt, "t_end": 5 * dt, "output_every": 1}}
     b = Beach(cfg)
     ds = b.run()

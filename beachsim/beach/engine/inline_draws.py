@@ -139,8 +139,8 @@ def two_point(st):
     two-point ``xi`` has the mean (0), variance (``2 D dt``) and third moment (0) of the Gaussian step, so the
     scheme keeps Euler-Maruyama's weak order 1 for smooth coefficients; only the fourth moment differs
     (1 against 3), which the sum of ``n`` steps brings to within ``-2 / n`` of the Gaussian's excess kurtosis.
-    It is not a strong (pathwise) approximation. On this machine it costs about 1 ns against the normal's
-    about 5 (``benchmarks/bench_machine.py``).
+    It is not a strong (pathwise) approximation. In the beach walks it takes 1-1.6 ns per step off the
+    normal draw (``docs/accuracy.md``, "The walks' increments").
     """
     return 1.0 if next_uint64(st) >> np.uint64(63) else -1.0
 

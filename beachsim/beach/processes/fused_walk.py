@@ -41,8 +41,9 @@ def walk_across_and_along(F, status, cell, n, t_streams, law, p, D, dt, length, 
     The arguments are those of :func:`beachsim.beach.processes.transport.random_walk_step` (``t_streams``
     its streams, ``D`` its diffusivity) followed by those of
     :func:`beachsim.beach.processes.longshore.longshore_walk_step` (``l_streams``, ``D_y``); ``dt`` is both
-    steps', ``noise`` and ``noise_y`` the two walks' unit increments (0 normal, 1 two-point). Both stream sets must have the same length. Sets ``x``, ``y``, the flat cell, and ``EXPORTED``
-    with the per-stream counts of the longshore ends exactly as the two kernels one after the other.
+    steps', ``noise`` and ``noise_y`` the two walks' unit increments (0 normal, 1 two-point). Both stream
+    sets must have the same length. Sets ``x``, ``y``, the flat cell, and ``EXPORTED`` with the per-stream
+    counts of the longshore ends exactly as the two kernels one after the other.
     """
     n_streams = t_streams.shape[0]
     sig = math.sqrt(2.0 * D * dt)

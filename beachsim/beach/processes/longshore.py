@@ -9,7 +9,7 @@ process) with b-axis ``d = 2 u2`` moves by
 "two_point"`` the increment ``xi`` is ``+-1`` with probability 1/2 each, the
 simplified weak Euler scheme of
 :func:`beachsim.beach.engine.inline_draws.two_point`: the same mean and
-variance, about 4 ns less per pebble and step), with the drift
+variance, 1-1.6 ns less per pebble and step), with the drift
 summed over the wave climate's classes ``k`` (direction from ``theta_k``,
 height ``H_k``, fraction of time ``f_k``):
 
@@ -297,7 +297,7 @@ class LongshoreTransport(Process):
         "end_boundary": Key("str", "closed", "-", "the boundary y = longshore_length (as start_boundary)",
                             choices=BOUNDARIES),
         "noise": Key("str", "gaussian", "-", "the walk's increments: gaussian (normal) or two_point (+-1 with "
-                     "probability 1/2, the simplified weak Euler scheme: same mean and variance, about 4 ns less per "
+                     "probability 1/2, the simplified weak Euler scheme: same mean and variance, 1-1.6 ns less per "
                      "pebble and step; docs/accuracy.md)", choices=NOISES),
     }
     operator = "transport"

@@ -7,8 +7,8 @@ A pebble at ``x`` (m) with half-axes ``u1 <= u2 <= u3`` (mm) moves by
 (Euler-Maruyama; exact in distribution for a drift constant over the step;
 with ``noise = "two_point"`` the increment ``xi`` is ``+-1`` with probability
 1/2 each instead, the simplified weak Euler scheme of
-:func:`beachsim.beach.engine.inline_draws.two_point`: same weak order, about
-4 ns less per pebble and step, no longer exact for a constant drift),
+:func:`beachsim.beach.engine.inline_draws.two_point`: same weak order, 1-1.6
+ns less per increment, no longer exact for a constant drift),
 with ``length = 2 u3`` (mm), ``flatness = y2 - y1`` (0 for spheres and rods,
 up to 1 for thin discs) and the drift law
 
@@ -334,8 +334,8 @@ class Transport(Process):
                                "discs and blades strand up-beach of spheres and rods of the same length; "
                                "none: size only)", choices=SHAPE_SELECTIONS),
         "noise": Key("str", "gaussian", "-", "the walk's increments: gaussian (normal, Euler-Maruyama) or two_point "
-                     "(+-1 with probability 1/2, the simplified weak Euler scheme: same weak order, about 4 ns less "
-                     "per pebble and step; docs/accuracy.md)", choices=NOISES),
+                     "(+-1 with probability 1/2, the simplified weak Euler scheme: same weak order, about 5 % off a "
+                     "step; docs/accuracy.md)", choices=NOISES),
     }
     operator = "transport"
     clock = "transport"  # a time forcing scales the drift and the walk (beachsim.beach.processes.forcing)
