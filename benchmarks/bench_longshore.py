@@ -8,9 +8,10 @@ beach the walks across and along the shore in one pass, :mod:`beachsim.beach.pro
 row "two passes" runs them one after the other, as before that fusion) and the abrasion operator, timed
 separately, best of the repeats after a warm-up step (compilation excluded): CPU time
 (``time.process_time``) with 1 thread, wall time with 2 threads (the scaling). The goal of the issue: a 2D
-step within 10 % of the 1D step at the same pebble count, threads scaling as in 1D. Both are timed on the
-general path (the processes' steps one after the other): a 1D scene of the shipped transport, abrasion and
-friction runs the fused fast path of issue 27 in a real run, which a 2D scene does not take.
+step within 10 % of the 1D step at the same pebble count, threads scaling as in 1D. That table times the
+general path (the processes' steps one after the other, Lie). A run of these scenes takes the fast path of
+issue 27 (since session 7 on a 2D beach of the shipped processes too): the second table times its Strang
+step (:func:`measure_fast_path`), the one a run takes by default.
 
 Run: ``python -m benchmarks.bench_longshore [--quick]`` (niced on a shared machine).
 """
@@ -86,6 +87,40 @@ def measure(n, threads, repeat, scheme="euler"):
     return {name: (b[0] / n * 1e9, b[1] / n * 1e9) for name, b in best.items()}
 
 
+def measure_fast_path(n, threads, repeat, scheme="euler"):
+    """Best ns per pebble of one Strang step of the fast path (:class:`beachsim.beach.fast_path.FusedStep`, what a
+    run of these scenes takes) for the 1D beach, the 2D beach and the 2D beach with two-point longshore
+    increments: {name: ns}."""
+    import copy as _copy
+
+    from beachsim.beach.fast_path import FusedStep
+
+    built = {}
+    for name in ("1D (200 cells)", "2D (20 x 10 cells)", "2D, two-point longshore walk"):
+        cfg = _copy.deepcopy(_variants(n, threads, scheme)[name][0])
+        cfg["time"]["splitting"] = "strang"
+        _, procs, state = _built(cfg)
+        fs = FusedStep(procs["transport"], procs["abrasion"], True, procs.get("longshore_transport"))
+        built[name] = (fs, state, cfg["time"]["dt"])
+    clock = time.process_time if threads == 1 else time.perf_counter
+    old = numba.get_num_threads(), numba.get_parallel_chunksize()
+    numba.set_num_threads(threads)
+    numba.set_parallel_chunksize(1)
+    best = {name: np.inf for name in built}
+    try:
+        for fs, state, dt in built.values():  # warm-up: compile every kernel
+            fs.step(state, 0.0, dt)
+        for _ in range(repeat):
+            for name, (fs, state, dt) in built.items():
+                t0 = clock()
+                fs.step(state, 0.0, dt)
+                best[name] = min(best[name], clock() - t0)
+    finally:
+        numba.set_num_threads(old[0])
+        numba.set_parallel_chunksize(old[1])
+    return {name: b / n * 1e9 for name, b in best.items()}
+
+
 CHESIL_REDUCED = ["initial.count=3000", "domain.longshore_cells=7", "domain.n_cells=1", "time.t_end=200",
                   "time.output_every=400", "output.diagnostics=['count', 'mean_length']"]
 
@@ -158,6 +193,14 @@ def run(quick: bool = False) -> str:
                 for name, (tt, ta) in res.items():
                     rows.append(f"| {n:,} | {th} | {scheme} | {name} | {tt:.1f} | {ta:.1f} | {tt + ta:.1f} | "
                                 f"{(tt + ta) / base:.3f} |")
+    fast = ["| N | threads | scheme | variant | step ns/pebble | 2D / 1D |", "|---|---|---|---|---|---|"]
+    for n in sizes:
+        for th in threads:
+            for scheme in ("euler", "rk4"):
+                res = measure_fast_path(n, th, repeat, scheme)
+                base = res["1D (200 cells)"]
+                for name, ns in res.items():
+                    fast.append(f"| {n:,} | {th} | {scheme} | {name} | {ns:.1f} | {ns / base:.3f} |")
     load1 = open("/proc/loadavg").read().split()[:3]
     return ("## The longshore axis: a 2D step against 1D (issue 24)\n\n"
             f"CPU: {cpu_name()}; load average before / after: {' '.join(load0)} / {' '.join(load1)}. "
@@ -169,6 +212,10 @@ def run(quick: bool = False) -> str:
             "with `longshore_transport.noise = \"two_point\"` (the simplified weak Euler scheme: the same mean and "
             "variance of the longshore step; its accuracy is in `docs/accuracy.md`), the cross-shore walk's "
             "increments normal in every variant.\n\n" + "\n".join(rows) + "\n\n" +
+            "**What a run takes**: one Strang step (the scenes' default splitting) of the fast path "
+            "(`beachsim.beach.fast_path.FusedStep`: on the 2D beach both half-steps walk across and along the "
+            "shore, so the longshore walk is taken twice per step), best of the repeats, the variants "
+            "interleaved:\n\n" + "\n".join(fast) + "\n\n" +
             noise_accuracy(range(3) if quick else range(8)))
 
 

@@ -134,7 +134,8 @@ class Beach:
                 raise ConfigError(self.source, "step_path", f"'fused' cannot run this scene: {why}; allowed: "
                                   "'auto' or 'general'")
             return None
-        return FusedStep(procs["transport"], procs["abrasion"], self.config["time"]["splitting"] == "strang")
+        return FusedStep(procs["transport"], procs["abrasion"], self.config["time"]["splitting"] == "strang",
+                         procs.get("longshore_transport"))
 
     def _build(self):
         cfg = self.config

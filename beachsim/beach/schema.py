@@ -53,7 +53,8 @@ BASE_SCHEMA: dict[str, Any] = {
     "threads": Key("int", 1, "1", "numba threads used by the parallel kernels (output does not depend on it)",
                    lo=1, hi=256),
     "step_path": Key("str", "auto", "-", "how a step is run: fused (the second transport half-step inside the "
-                     "pairing pass, about 1.6x faster; the shipped transport, abrasion and friction only), general "
+                     "pairing pass, up to about 1.2x faster; the shipped transport, abrasion, friction and "
+                     "longshore_transport only), general "
                      "(the processes one after the other; any scene), or auto (fused whenever the scene allows it). "
                      "The two draw the walk's noise in different orders: same distribution, not the same numbers "
                      "(docs/performance.md)", choices=("auto", "general", "fused")),

@@ -1,5 +1,7 @@
 """The walk across and along the shore in one pass (issue 24): the same numbers as the two passes it replaces,
-and fused only where nothing steps between them."""
+and fused only where nothing steps between them. The scenes run the general path (``step_path``): a 2D beach
+of the shipped processes would take the fast path, whose first half-step is this walk and whose second is
+drawn elsewhere (tests/beach/test_longshore.py checks it)."""
 from __future__ import annotations
 
 import pytest
@@ -33,7 +35,7 @@ def _steps(cfg):
     (["transport", "abrasion", "friction", "supply", "longshore_transport"], ("open", "fed")),  # new pebbles placed
 ])
 def test_one_pass_gives_the_two_passes_numbers_bit_for_bit(monkeypatch, splitting, noises, processes, ends):
-    cfg = scene(BEACH_2D, processes=processes, time={"splitting": splitting, "t_end": 0.2},
+    cfg = scene(BEACH_2D, processes=processes, time={"splitting": splitting, "t_end": 0.2}, step_path="general",
                 transport={"noise": noises[0]},
                 longshore_transport={"start_boundary": ends[0], "end_boundary": ends[1], "noise": noises[1]})
     names, fused = _steps(cfg)
@@ -47,7 +49,7 @@ def test_one_pass_gives_the_two_passes_numbers_bit_for_bit(monkeypatch, splittin
 
 
 def test_one_pass_is_independent_of_the_threads():
-    cfg = scene(BEACH_2D, processes=ADJACENT, time={"t_end": 0.1},
+    cfg = scene(BEACH_2D, processes=ADJACENT, time={"t_end": 0.1}, step_path="general",
                 longshore_transport={"start_boundary": "open", "end_boundary": "closed"})
     assert_same_data(Beach(cfg).run(), Beach(scene(cfg, threads=2)).run())
 

@@ -291,13 +291,84 @@ def test_sand_and_wave_transport_run_on_a_2d_beach_row_by_row():
                           np.minimum((p["x"] / 2.0).astype(int), 29))
 
 
-def test_a_2d_beach_takes_the_general_path():
-    """The fused fast path (issue 27) runs transport and abrasion in one pass with no step between them for the
-    longshore walk: a 2D scene never takes it (auto: general; fused: refused naming step_path)."""
-    cfg = scene(BEACH_2D, processes=["transport", "abrasion", "friction", "longshore_transport"],
-                time={"t_end": 0.02})
+#: the 2D beach of the fast path: the shipped transport, abrasion, friction and longshore walk, both ends open
+FUSED_2D = scene(BEACH_2D, processes=["transport", "abrasion", "friction", "longshore_transport"],
+                 longshore_transport={"end_boundary": "open"}, time={"t_end": 0.2})
+
+
+def test_a_2d_beach_of_the_shipped_processes_takes_the_fast_path():
+    """The fused fast path (issue 27) walks across and along the shore in both half-steps on a 2D beach of the
+    shipped processes (auto); a 2D beach with supply keeps the general path (fused: refused naming step_path)."""
+    b = Beach(FUSED_2D)
+    assert b.run().attrs["step_path"] == "fused" and b.fused.ls is not None
+    cfg = scene(BEACH_2D, time={"t_end": 0.02})
     b = Beach(cfg)
     b.run()
     assert b.fused is None
     with pytest.raises(ConfigError, match="step_path"):
         Beach(scene(cfg, step_path="fused")).run()
+
+
+@pytest.mark.parametrize("splitting", ["strang", "lie"])
+def test_the_2d_fast_path_conserves_volume_per_boundary_and_keeps_flat_cells(splitting):
+    b = Beach(scene(FUSED_2D, time={"splitting": splitting}))
+    ds = b.run()
+    assert ds.attrs["step_path"] == "fused"
+    last = ds.isel(time=-1)
+    assert int(last.exported_count_start) > 0 and int(last.exported_count_end) > 0
+    scale = float(ds.attrs["initial_volume"])
+    assert np.all(np.abs(ds.volume_balance.values) <= 1e-12 * scale)
+    terms = (last.total_volume + last.sand_volume.sum() + last.exported_volume_start + last.exported_volume_end -
+             ds.attrs["initial_volume"])
+    assert abs(float(terms)) <= 1e-12 * scale
+    n = ds.attrs["initial_count"] - last.sand_count - last.exported_count_start - last.exported_count_end
+    assert int(n) == int(last.total_count) == int(last["count"].sum())
+    p = b.pebbles()
+    iy = np.minimum((p["y"] * 6 / 60.0).astype(int), 5)
+    ix = np.minimum((p["x"] * 4 / 8.0).astype(int), 3)
+    assert np.array_equal(p["cell"], iy * 4 + ix) and np.all((p["y"] >= 0) & (p["y"] <= 60.0))
+
+
+def test_the_2d_fast_path_is_independent_of_threads_and_output_interval_and_resumes(tmp_path):
+    cfg = scene(FUSED_2D, time={"t_end": 0.23, "output_every": 4}, output={"snapshot_times": [0.0, 0.1]})
+    ref = Beach(cfg).run(tmp_path / "ref.nc")
+    assert ref.attrs["step_path"] == "fused"
+    assert_same_data(ref, Beach(scene(cfg, threads=2)).run())
+    plain = scene(cfg, output={"snapshot_times": []})
+    sparse, fine = Beach(plain).run(), Beach(scene(plain, time={"output_every": 1})).run()
+    assert_same_data(sparse, fine.sel(time=sparse.time))
+    out = tmp_path / "run.nc"
+    Beach(cfg).run(out, stop=stop_after(9), checkpoint_seconds=None)
+    assert_same_data(ref, resume(out))
+
+
+def _longshore_summaries(ds) -> np.ndarray:
+    """Counts by longshore row, the exports at each end, the pebble volume left and the mean length."""
+    last = ds.isel(time=-1)
+    rows = last["count"].sum("x").values.astype(float)
+    n = last["count"].values.astype(float)
+    mean_len = float(np.nansum(n * np.nan_to_num(last["mean_length"].values)) / n.sum())
+    return np.concatenate([rows, [float(last.exported_count_start), float(last.exported_count_end),
+                                  float(last.total_volume), mean_len]])
+
+
+@pytest.mark.slow
+def test_the_2d_fast_path_samples_the_same_beach_as_the_general_path():
+    """Ten seeds per path; each summary's Welch test at the Bonferroni level 0.001 / 10. The negative control,
+    the general path with the longshore diffusivity doubled (what a walk along the shore taken twice per
+    half-step would give), must be told apart by the same test."""
+    from scipy import stats
+
+    def summaries(cfg, seeds):
+        return np.array([_longshore_summaries(Beach(scene(cfg, seed=sd)).run()) for sd in seeds])
+
+    def smallest_p(a, b):
+        return float(min(stats.ttest_ind(a[:, j], b[:, j], equal_var=False).pvalue for j in range(a.shape[1])))
+
+    cfg = scene(FUSED_2D, time={"t_end": 0.3}, initial={"count": 1500})
+    m, level = 10, 0.001 / 10
+    f = summaries(scene(cfg, step_path="fused"), range(100, 100 + m))
+    g = summaries(scene(cfg, step_path="general"), range(200, 200 + m))
+    assert smallest_p(f, g) > level
+    w = summaries(scene(cfg, step_path="general", longshore_transport={"diffusivity": 400.0}), range(300, 300 + m))
+    assert smallest_p(f, w) < level
