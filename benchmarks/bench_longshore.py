@@ -87,10 +87,26 @@ def measure(n, threads, repeat, scheme="euler"):
     return {name: (b[0] / n * 1e9, b[1] / n * 1e9) for name, b in best.items()}
 
 
+class _GeneralStrang:
+    """The general path's Strang step as the driver takes it: the transport operator's steps for dt / 2, abrasion
+    for dt, the transport operator again."""
+
+    def __init__(self, procs):
+        self.ops, self.ab = _transport_steps(procs, True), procs["abrasion"]
+
+    def step(self, state, t, dt):
+        for p in self.ops:
+            p.step(state, t, 0.5 * dt)
+        self.ab.step(state, t, dt)
+        for p in self.ops:
+            p.step(state, t + 0.5 * dt, 0.5 * dt)
+
+
 def measure_fast_path(n, threads, repeat, scheme="euler"):
     """Best ns per pebble of one Strang step of the fast path (:class:`beachsim.beach.fast_path.FusedStep`, what a
     run of these scenes takes) for the 1D beach, the 2D beach and the 2D beach with two-point longshore
-    increments: {name: ns}."""
+    increments, and the 2D beach's Strang step on the general path (the processes one after the other, the walks
+    across and along in one pass): {name: ns}."""
     import copy as _copy
 
     from beachsim.beach.fast_path import FusedStep
@@ -102,6 +118,9 @@ def measure_fast_path(n, threads, repeat, scheme="euler"):
         _, procs, state = _built(cfg)
         fs = FusedStep(procs["transport"], procs["abrasion"], True, procs.get("longshore_transport"))
         built[name] = (fs, state, cfg["time"]["dt"])
+    cfg = _copy.deepcopy(_variants(n, threads, scheme)["2D (20 x 10 cells)"][0])
+    _, procs, state = _built(cfg)
+    built["2D, general path"] = (_GeneralStrang(procs), state, cfg["time"]["dt"])
     clock = time.process_time if threads == 1 else time.perf_counter
     old = numba.get_num_threads(), numba.get_parallel_chunksize()
     numba.set_num_threads(threads)
@@ -215,7 +234,8 @@ def run(quick: bool = False) -> str:
             "**What a run takes**: one Strang step (the scenes' default splitting) of the fast path "
             "(`beachsim.beach.fast_path.FusedStep`: on the 2D beach both half-steps walk across and along the "
             "shore, so the longshore walk is taken twice per step), best of the repeats, the variants "
-            "interleaved:\n\n" + "\n".join(fast) + "\n\n" +
+            "interleaved; \"2D, general path\" is the same 2D Strang step with `step_path = \"general\"`, which "
+            "a 2D run took before session 7:\n\n" + "\n".join(fast) + "\n\n" +
             noise_accuracy(range(3) if quick else range(8)))
 
 
