@@ -372,3 +372,30 @@ def test_the_2d_fast_path_samples_the_same_beach_as_the_general_path():
     assert smallest_p(f, g) > level
     w = summaries(scene(cfg, step_path="general", longshore_transport={"diffusivity": 400.0}), range(300, 300 + m))
     assert smallest_p(f, w) < level
+
+
+@pytest.mark.parametrize("noise", ["gaussian", "two_point"])
+def test_the_2d_fast_path_walks_along_the_shore_in_both_half_steps_with_the_scenes_noise(noise):
+    """One Strang step of the 2D fast path with no longshore drift, far from the ends: a pebble's longshore
+    displacement is s (xi_1 + xi_2), s = sqrt(2 D_y dt / 2), the first increment from the walk pass and the
+    second from the pairing pass. Two-point increments put it on -2 s, 0, +2 s with frequencies 1/4, 1/2, 1/4
+    (4.5 binomial sd); normal ones off that lattice."""
+    cfg = scene(FUSED_2D, time={"t_end": 0.01}, initial={"count": 4000}, output={"snapshot_times": [0.0]},
+                domain={"longshore_length": 6.0e4},
+                longshore_transport={"drift_speed": 0.0, "diffusivity": 200.0, "noise": noise,
+                                     "end_boundary": "closed"})
+    b = Beach(cfg)
+    ds = b.run()
+    assert ds.attrs["step_path"] == "fused"
+    y0 = dict(zip(ds.pebble_id.values, ds.pebble_y.values))
+    p = b.pebbles()
+    start = np.array([y0[i] for i in p["pid"]])
+    keep = (start > 100.0) & (start < 6.0e4 - 100.0)
+    r = (p["y"] - start)[keep] / math.sqrt(2.0 * 200.0 * 0.005)
+    lattice = np.abs(r - 2.0 * np.round(r / 2.0)) < 1e-6
+    if noise == "two_point":
+        assert lattice.all()
+        freq = np.array([np.mean(np.round(r) == k) for k in (-2, 0, 2)])
+        assert np.all(np.abs(freq - [0.25, 0.5, 0.25]) < 4.5 * np.sqrt(0.25 / r.size)), freq
+    else:
+        assert lattice.mean() < 0.01
