@@ -399,3 +399,35 @@ def test_the_2d_fast_path_walks_along_the_shore_in_both_half_steps_with_the_scen
         assert np.all(np.abs(freq - [0.25, 0.5, 0.25]) < 4.5 * np.sqrt(0.25 / r.size)), freq
     else:
         assert lattice.mean() < 0.01
+
+
+def test_the_2d_fast_path_takes_a_wave_records_climate_at_each_half_steps_midpoint(tmp_path):
+    """A record whose direction turns through the run (held from each sample to the next), no longshore diffusion and next to no abrasion (rate 1e-12,
+    6e-11 of box time per step: sizes move by about 1e-10 of themselves): each pebble's y is then the sum of the drifts of the record's sea
+    state at the midpoint of each half-step, whatever the draws, so the fast path must give the general path's
+    y (its x differs: other draws) to within what the size changes move it: under 1e-6 m for 95 % of the
+    pebbles, and under 1e-3 m for the few near the Isbash threshold, where the mobility 1 - (u_c / u)^2
+    vanishes and amplifies them. Taking the second half-step's climate at the step's midpoint instead of its
+    own would hold the first half-step's sample twice: every pebble would move otherwise by about 2 % of its
+    drift per step."""
+    rec = tmp_path / "waves.csv"  # a sample every 30 s, the half-step: each half-step holds its own direction
+    rec.write_text("time,hs,direction\n" + "".join(f"{t},2.0,{200.0 + t / 12.0}\n" for t in range(0, 660, 30)))
+    cfg = {"seed": 5, "processes": ["transport", "abrasion", "longshore_transport"],
+           "domain": {"length": 4.0, "n_cells": 2, "longshore_length": 5.0e4, "longshore_cells": 5},
+           "initial": {"count": 400},
+           "transport": {"law": "uniform_drift", "diffusivity": 0.01},
+           "abrasion": {"rate": 1e-12},
+           "longshore_transport": {"shore_normal": 36.7, "diffusivity": 0.0, "drift_speed": 0.5, "file": str(rec)},
+           "time": {"dt": 60.0, "t_end": 600.0, "output_every": 5, "unit_seconds": 1.0}}
+    fused, general = Beach(cfg), Beach(scene(cfg, step_path="general"))
+    assert fused.run().attrs["step_path"] == "fused"
+    general.run()
+    f, g = fused.pebbles(), general.pebbles()
+    yf = dict(zip(f["pid"], f["y"]))
+    diff = np.abs(np.array([yf[i] for i in g["pid"]]) - g["y"])
+    assert np.quantile(diff, 0.95) < 1e-6 and diff.max() < 1e-3, (np.quantile(diff, 0.95), diff.max())
+    assert not np.array_equal(np.sort(f["x"]), np.sort(g["x"]))  # the cross-shore walks drew other numbers
+    rec.write_text("time,hs,direction\n0,2.0,200.0\n660,2.0,200.0\n")
+    steady = Beach(cfg)
+    steady.run()
+    assert not np.array_equal(steady.pebbles()["y"], f["y"])  # the turning record moved them otherwise
