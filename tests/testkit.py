@@ -146,3 +146,20 @@ def stop_after(k: int):
         n["k"] += 1
         return n["k"] > k
     return stop
+
+
+def assert_standardised_walk(z, steps: int, noise: str) -> None:
+    """``z``, a free walk's displacements less the drift over the square root of ``2 D t`` after ``steps``
+    Euler-Maruyama steps, has the drift-diffusion solution's mean 0 and variance 1 (within 4.5 Monte Carlo sd:
+    ``4.5 / sqrt(N)``, ``4.5 sqrt(2 / N)``) and the noise's excess kurtosis (``"gaussian"``: 0; ``"two_point"``:
+    ``-2 / steps``, within ``4.5 sqrt(24 / N)``); two-point displacements lie on the lattice ``(2 k - steps) /
+    sqrt(steps)`` to round-off."""
+    z = np.asarray(z, dtype=float)
+    n = z.size
+    assert abs(z.mean()) < 4.5 / math.sqrt(n), z.mean()
+    assert abs(z.var() - 1.0) < 4.5 * math.sqrt(2.0 / n), z.var()
+    kurtosis = float(np.mean(z ** 4) / np.mean(z ** 2) ** 2 - 3.0)
+    assert abs(kurtosis - (-2.0 / steps if noise == "two_point" else 0.0)) < 4.5 * math.sqrt(24.0 / n), kurtosis
+    if noise == "two_point":
+        k = (z * math.sqrt(steps) + steps) / 2.0  # the number of up steps
+        np.testing.assert_allclose(k, np.round(k), atol=1e-6)

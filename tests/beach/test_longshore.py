@@ -10,7 +10,7 @@ import pytest
 from beachsim.beach import Beach, ConfigError, resume
 from beachsim.beach.processes.longshore import climate_weights, longshore_velocity, mobility, \
     mobility_coefficients
-from testkit import FRICTION10, assert_same_data, scene, stop_after
+from testkit import FRICTION10, assert_same_data, assert_standardised_walk, scene, stop_after
 
 #: a small 2D beach: 6 x 4 cells, every boundary kind, supply at the fed end, cross-shore export
 BEACH_2D = {"seed": 4, "processes": ["transport", "abrasion", "friction", "supply", "export", "longshore_transport"],
@@ -105,16 +105,7 @@ def test_the_walk_has_the_analytic_drift_diffusion_mean_and_variance(seed, noise
     keep = (start > 200.0) & (start < 1e5 - 200.0)  # 200 m = 20 sd of the walk: no wall reached
     v = b._driver.processes["longshore_transport"].drift(2.0 * p["u2"][keep])
     assert np.ptp(v) > 1.0  # the drift differs by size
-    z = (p["y"][keep] - start[keep] - v * t_end) / math.sqrt(2.0 * D * t_end)
-    n = z.size
-    assert abs(z.mean()) < 4.5 / math.sqrt(n)
-    assert abs(z.var() - 1.0) < 4.5 * math.sqrt(2.0 / n)
-    steps = 5
-    kurtosis = float(np.mean(z ** 4) / np.mean(z ** 2) ** 2 - 3.0)
-    assert abs(kurtosis - (-2.0 / steps if noise == "two_point" else 0.0)) < 4.5 * math.sqrt(24.0 / n), kurtosis
-    if noise == "two_point":
-        k = (z * math.sqrt(steps) + steps) / 2.0  # the number of up steps
-        np.testing.assert_allclose(k, np.round(k), atol=1e-6)
+    assert_standardised_walk((p["y"][keep] - start[keep] - v * t_end) / math.sqrt(2.0 * D * t_end), 5, noise)
 
 
 def test_threads_and_output_interval_change_nothing():

@@ -9,6 +9,7 @@ from scipy import stats
 
 from beachsim.beach import Beach
 from beachsim.beach.processes.transport import segregation_number, stationary_cell_probabilities
+from testkit import assert_standardised_walk
 
 L = 10.0
 N_CELLS = 20
@@ -163,15 +164,7 @@ def test_the_free_walk_has_the_drift_diffusion_mean_and_variance_with_either_noi
     v = 0.87 * np.log(2.0 * p["u3"][keep] / 40.0)  # the law's drift a ln(length / pivot), no shape term
     assert np.ptp(v) > 1.0  # the drift differs by size
     t = steps * dt
-    z = (p["x"][keep] - start[keep] - v * t) / math.sqrt(2.0 * D * t)
-    n = z.size
-    assert abs(z.mean()) < 4.5 / math.sqrt(n)
-    assert abs(z.var() - 1.0) < 4.5 * math.sqrt(2.0 / n)
-    kurtosis = float(np.mean(z ** 4) / np.mean(z ** 2) ** 2 - 3.0)
-    assert abs(kurtosis - (-2.0 / steps if noise == "two_point" else 0.0)) < 4.5 * math.sqrt(24.0 / n), kurtosis
-    if noise == "two_point":
-        k = (z * math.sqrt(steps) + steps) / 2.0  # the number of up steps
-        np.testing.assert_allclose(k, np.round(k), atol=1e-6)
+    assert_standardised_walk((p["x"][keep] - start[keep] - v * t) / math.sqrt(2.0 * D * t), steps, noise)
 
 
 def test_an_unknown_noise_is_refused_naming_the_key_and_the_choices():
