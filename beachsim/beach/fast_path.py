@@ -10,8 +10,11 @@ T(dt/2)`` (Strang) or ``T(dt) A(dt)`` (Lie), with the same kernels' equations:
    across and then along the shore, :class:`beachsim.beach.processes.fused_walk.WalkAcrossAndAlong`);
 2. the records by cell (the abrasion process's first pass);
 3. :func:`beachsim.beach.processes.fused_kernels.pair_abrade_walk`: each cell shuffled, each pair
-   abraded and (Strang) walked by the second half-step (on a 2D beach across and then along the shore,
-   the general path's order), written once.
+   abraded and (Strang) walked by the second half-step, written once; on a 2D beach the second
+   half-step's longshore walk is then the longshore process's own step (across and then along the
+   shore, the general path's order). One more pass over the state than the pass could take it in, but
+   the pairing kernel then holds no longshore code: with it, it took twice as long to compile (84 s
+   against 42 s here), which every first run of a 1D scene paid.
 
 The state at the end of every step is complete (outputs, snapshots, hooks and checkpoints see what
 they see on the general path), and every draw comes from the scene's own generators, so checkpoints
@@ -32,7 +35,7 @@ from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS
 from beachsim.beach.engine.state import PebbleState
 from beachsim.beach.processes.abrasion import Abrasion
 from beachsim.beach.processes.friction import Friction
-from beachsim.beach.processes.fused_kernels import NO_ALONG, pair_abrade_walk
+from beachsim.beach.processes.fused_kernels import pair_abrade_walk
 from beachsim.beach.processes.fused_walk import WalkAcrossAndAlong
 from beachsim.beach.processes.longshore import LongshoreTransport
 from beachsim.beach.processes.transport import Transport
@@ -75,11 +78,8 @@ def fast_path_blocker(cfg: dict, processes: dict, clock=None) -> str | None:
     if ab.lone:
         return "abrasion.lone_abrader = 'twin'"
     ls = processes.get("longshore_transport")
-    if ls is not None:
-        n_pairing = ab.ctx.stream_states("pairing").shape[0]
-        if tr.ctx.stream_states("transport").shape != ls.ctx.stream_states("longshore").shape or \
-                n_pairing > ls._counts.shape[0]:
-            return "the longshore walk's streams are not laid out as the pairing pass books them"
+    if ls is not None and tr.ctx.stream_states("transport").shape != ls.ctx.stream_states("longshore").shape:
+        return "the longshore walk's streams are not laid out as the transport walk's"
     return None
 
 
@@ -95,7 +95,8 @@ class FusedStep:
         Strang splitting (else Lie).
     longshore : LongshoreTransport, optional
         A 2D beach's (linked) longshore process: each transport half-step walks across and then along the
-        shore, as the general path's transport operator does; its export totals are booked by it.
+        shore, as the general path's transport operator does (the first in one pass, the second's longshore
+        walk as the process's own step after the pairing pass); its export totals are booked by it.
     """
 
     def __init__(self, transport: Transport, abrasion: Abrasion, strang: bool,
@@ -107,24 +108,10 @@ class FusedStep:
         """Advance ``state`` from ``t`` by one step ``dt``."""
         self.first.step(state, t, 0.5 * dt if self.strang else dt)
         self.ab.bucket(state)
-        walk_along = self.ls is not None and self.strang
-        if walk_along:  # the second half-step's climate and export counts, as the general path's call at t + dt/2
-            self.ls.begin_step(state, t + 0.5 * dt, 0.5 * dt)
         self.pairing(state, t, dt)
-        if walk_along:
-            self.ls.end_step(state)
         self.ab.book(state, t)
-
-    def _along(self, state: PebbleState) -> tuple:
-        """The pairing kernel's ``along`` (:func:`pair_abrade_walk`): the longshore walk's numbers on a 2D beach
-        (with Lie splitting only the flat cells are used: the kernel then walks no one), else none."""
-        ls = self.ls
-        if ls is None:
-            return NO_ALONG
-        c = ls.ctx
-        o0, o1 = ls.open_ends
-        return (state.hot_row("y"), ls.weights, ls.coefs, float(ls.params["diffusivity"]), float(c.longshore_length),
-                c.n_x, c.n_y, o0, o1, ls._counts, ls._volumes, ls.noise)
+        if self.ls is not None and self.strang:  # the second half-step along the shore, as the general path's
+            self.ls.step(state, t + 0.5 * dt, 0.5 * dt)
 
     def pairing(self, state: PebbleState, t: float, dt: float) -> None:
         """The step's third pass, over the records of :meth:`Abrasion.bucket`: each cell shuffled, its pairs
@@ -135,15 +122,13 @@ class FusedStep:
         cursor, acc = ab.cursor()
         streams = ab.ctx.stream_states("pairing")
         ln_memo, u3_memo = tr.memo(state)
-        along = self._along(state)
         began = time.monotonic()
         while True:
             pair_abrade_walk(ab._records, ab._idx, ab.start, ab.ctx.n_cells, streams, state.F, state.slot,
                              state.status, state.cell, ab.box_time(t, dt), nu_s, nu_r, law, ab.scheme,
                              p["max_rel_change"], p["max_substeps"], ab.sand_threshold, ab.track_tau,
                              state.cells["sand_volume"], ab.stats, self.strang, tr.law, tr.p, tr.params["diffusivity"],
-                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, tr.noise, along, cursor, acc,
-                             CHUNK_PAIR_SUBSTEPS)
+                             0.5 * dt, tr.ctx.length, ln_memo, u3_memo, tr.noise, cursor, acc, CHUNK_PAIR_SUBSTEPS)
             if ab.done():
                 break
             ab.check_stop(t, began)

@@ -13,7 +13,9 @@ What changes against the general path is only *which* random numbers a draw take
 half-step's increment of a pebble comes from its cell block's pairing stream (after that block's shuffle
 uniforms, in pairing order) instead of from its position block's transport stream. Each stream's work
 is fixed, so the output does not depend on the thread count; it is statistically the same Markov
-chain (``tests/beach/test_fast_path.py``, ``docs/performance.md``). :mod:`beachsim.beach.fast_path`
+chain (``tests/beach/test_fast_path.py``, ``docs/performance.md``). On a 2D beach this pass walks across the
+shore only (its cells are then the cross-shore kernel's); the longshore process's own step follows it.
+:mod:`beachsim.beach.fast_path`
 decides when this kernel is used (the shipped transport and abrasion only).
 """
 from __future__ import annotations
@@ -26,9 +28,8 @@ from numba import prange
 
 from beachsim.beach.engine.inline_draws import stream_state
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch
-from beachsim.beach.engine.state import ACTIVE, EXPORTED, SAND, TAU, U1, U2, U3, X, cell_index, pebble_volume
+from beachsim.beach.engine.state import ACTIVE, SAND, TAU, U1, U2, U3, X, cell_index, pebble_volume
 from beachsim.beach.processes.abrasion_kernels import ST_FAIL, ST_PAIRS, ST_SAND, ST_SUB, shuffle_cell
-from beachsim.beach.processes.longshore import book_end, flat_cell, walked_y_from
 from beachsim.beach.processes.transport import drift_velocity_ln, ln_length, reflect, walked
 from beachsim.box.shape_time import shape_time_increment
 from beachsim.box.unified import STEP_TOO_LARGE, VANISHED, pair_step_substepped
@@ -46,36 +47,10 @@ def _walked(x, u1, u2, u3, g, walk, law, p, dt, sig, length, ln_memo, u3_memo, k
     return reflect(x, length, True)
 
 
-#: ``along`` of :func:`pair_abrade_walk` on a 1D beach (no longshore walk; the types of a 2D one)
-NO_ALONG = (-1, np.zeros(1), np.zeros(1), 0.0, 1.0, 1, 1, False, False, np.zeros((1, 2), dtype=np.int64),
-            np.zeros((1, 2)), 0)
-
-
-@numba.njit(inline="always")
-def _along(x, y0, u2, vol, status, g, s, c, walked_, dt, sig_y, weights, coefs, D_y, ly, n_x, n_y, open_start,
-           open_end, count_out, volume_out, noise_y, inv_flat, n_flat, inv_dx, inv_dy):
-    """A 2D beach's second half-step along the shore after the one across (the general path's order), for a
-    pebble now at ``x`` with half-axis ``u2`` and volume ``vol``: ``(y, status, flat cell)``; ``sig_y = sqrt(2 D_y
-    dt)``; the longshore walk's numbers are those of :func:`pair_abrade_walk`'s ``along``.
-
-    Only an active pebble that took the cross-shore half-step (``walked_``) walks along; one that leaves
-    through an open end is ``EXPORTED``, booked in stream ``s``'s row of the export counts, and given the cell
-    the cross-shore kernel gives it (``cell_index(x, inv_flat, n_flat)``). The others keep ``y`` and
-    cell ``c``.
-    """
-    if not walked_:
-        return y0, status, c
-    y, end = walked_y_from(y0, u2, g, weights, coefs, D_y, dt, sig_y, ly, open_start, open_end, noise_y)
-    if end >= 0:
-        book_end(s, end, vol, count_out, volume_out)
-        return y, EXPORTED, cell_index(x, inv_flat, n_flat)
-    return y, status, flat_cell(x, y, inv_dx, n_x, inv_dy, n_y)
-
-
 @numba.njit(parallel=True, cache=True)
 def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, nu_s, nu_r, law, scheme, max_rel,
                      max_sub, sand, track_tau, sand_volume, stats, walk, tlaw, tp, D, dt_walk, length, ln_memo,
-                     u3_memo, noise, along, cursor, acc, quota, ahead=PREFETCH_DISTANCE):
+                     u3_memo, noise, cursor, acc, quota, ahead=PREFETCH_DISTANCE):
     """One fused pass over the cells: each cell shuffled, its pairs abraded and walked, written once.
 
     Stream ``s`` of ``streams`` serves the ``s``-th block of cells. Per cell ``c`` (records
@@ -109,12 +84,6 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
         The transport process's remembered logs of sizes by position (written for the next step).
     noise : int
         The walk's unit increment (:data:`beachsim.beach.engine.inline_draws.NOISES`: 0 normal, 1 two-point).
-    along : tuple
-        On a 2D beach the longshore walk's ``(yr, weights, coefs, D_y, L_y, n_x, n_y, open_start, open_end,
-        count_out, volume_out, noise_y)`` (:func:`beachsim.beach.processes.longshore.longshore_walk_step`; ``yr``
-        the hot row of ``y``, the counts by pairing stream): each walked pebble then also takes the longshore
-        half-step, after the cross-shore one, with the same stream, and ``cell`` is the flat index. On a 1D
-        beach :data:`NO_ALONG` (``yr = -1``).
     cursor, acc, quota
         As :func:`beachsim.beach.processes.abrasion_kernels.pair_and_abrade`.
     """
@@ -123,13 +92,6 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
     width = R.shape[1]
     sig = math.sqrt(2.0 * D * dt_walk)
     inv_dx = n_cells / length
-    # unpacked here, outside the parallel loop: arrays taken out of a tuple inside a numba prange body are
-    # written as copies (numba 0.68: the export counts were lost)
-    yr, weights, coefs, D_y, ly, n_x, n_y, open_start, open_end, count_out, volume_out, noise_y = along
-    two_d = yr >= 0
-    inv_x = n_x / length  # 2D: the cross-shore cells' (n_cells is the flat count n_x * n_y)
-    inv_y = n_y / ly
-    sig_y = math.sqrt(2.0 * D_y * dt_walk)
     for s in prange(n_streams):
         g = stream_state(streams, s)
         c_end = (s + 1) * n_cells // n_streams
@@ -191,18 +153,11 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
                 for r in range(TAU + 1, nf):  # hot rows a scene may add after the engine's
                     F[r, k], F[r, k + 1] = R[i, r], R[j, r]
                 slot[k], slot[k + 1] = np.int32(R[i, nf]), np.int32(R[j, nf])
-                if two_d:
-                    ya, sa, cell[k] = _along(xa, R[i, yr], w[1], va, sa, g, s, c, walk and sa == ACTIVE, dt_walk,
-                                             sig_y, weights, coefs, D_y, ly, n_x, n_y, open_start, open_end, count_out,
-                                             volume_out, noise_y, inv_dx, n_cells, inv_x, inv_y)
-                    yb, sb, cell[k + 1] = _along(xb, R[j, yr], w[4], vb, sb, g, s, c, walk and sb == ACTIVE,
-                                                 dt_walk, sig_y, weights, coefs, D_y, ly, n_x, n_y, open_start, open_end, count_out,
-                                             volume_out, noise_y, inv_dx, n_cells, inv_x, inv_y)
-                    F[yr, k], F[yr, k + 1] = ya, yb
-                else:
-                    cell[k] = cell_index(xa, inv_dx, n_cells)
-                    cell[k + 1] = cell_index(xb, inv_dx, n_cells)
                 status[k], status[k + 1] = sa, sb
+                # a pebble not walked stays in cell c (the general path's cell[a:e] = c; on a 1D beach the same
+                # number as cell_index of its x, on a 2D one the flat cell, which the longshore step keeps)
+                cell[k] = cell_index(xa, inv_dx, n_cells) if walk and sa == ACTIVE else c
+                cell[k + 1] = cell_index(xb, inv_dx, n_cells) if walk and sb == ACTIVE else c
                 k += 2
             acc[s] += made
             stats[c, ST_SAND] += n_sand
@@ -222,14 +177,8 @@ def pair_abrade_walk(R, idx, start, n_cells, streams, F, slot, status, cell, h, 
                             u3_memo, k, noise)
                 F[X, k] = x
                 slot[k] = np.int32(R[i, nf])
-                if two_d:
-                    vol = pebble_volume(R[i, U1], R[i, U2], R[i, U3])
-                    F[yr, k], status[k], cell[k] = _along(x, R[i, yr], R[i, U2], vol, ACTIVE, g, s, c, walk, dt_walk,
-                                                          sig_y, weights, coefs, D_y, ly, n_x, n_y, open_start, open_end, count_out,
-                                             volume_out, noise_y, inv_dx, n_cells, inv_x, inv_y)
-                else:
-                    status[k] = ACTIVE
-                    cell[k] = cell_index(x, inv_dx, n_cells)
+                status[k] = ACTIVE
+                cell[k] = cell_index(x, inv_dx, n_cells) if walk else c
             sand_volume[c] += acc[s]
             cursor[s, 0] = c + 1
             cursor[s, 1] = -1

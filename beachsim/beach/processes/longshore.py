@@ -150,22 +150,14 @@ def flat_cell(x, y, inv_dx, n_x, inv_dy, n_y):
 # (beachsim.beach.processes.fused_walk), so that both draw the same numbers in the same order
 @numba.njit(inline="always")
 def walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end, noise):
-    """``(y, end)`` of pebble ``i`` after one longshore step (:func:`longshore_walk_step`; ``sig = sqrt(2 D dt)``):
-    :func:`walked_y_from` at its ``y`` (row ``yr`` of ``F``) and ``u2``."""
-    return walked_y_from(F[yr, i], F[U2, i], g, weights, coefs, D, dt, sig, ly, open_start, open_end, noise)
-
-
-# the longshore step of one pebble at (y0, u2): also the fast path's second half-step on a 2D beach
-# (beachsim.beach.processes.fused_kernels), which holds the pebble's numbers in registers, not in F
-@numba.njit(inline="always")
-def walked_y_from(y0, u2, g, weights, coefs, D, dt, sig, ly, open_start, open_end, noise):
-    """``(y, end)`` after one longshore step from ``y0`` (m) of a pebble of half-axis ``u2`` (mm).
+    """``(y, end)`` of pebble ``i`` after one longshore step (:func:`longshore_walk_step`; ``sig = sqrt(2 D dt)``).
 
     ``end`` is -1 if the pebble stays, else the open end it left through (0: ``y = 0``, 1: ``y = L_y``).
     Draws from the inline stream ``g``: one unit increment (``noise``: 0 normal, 1 two-point), and a uniform for a
     Brownian-bridge crossing.
     """
-    y = y0 + longshore_velocity(2e-3 * u2, weights, coefs) * dt
+    y0 = F[yr, i]
+    y = y0 + longshore_velocity(2e-3 * F[U2, i], weights, coefs) * dt
     if sig > 0.0:
         y += sig * walk_increment(g, noise)
     y = _wall(y, ly, open_start, open_end)
@@ -216,14 +208,8 @@ def longshore_walk_step(F, status, cell, yr, n, streams, weights, coefs, D, dt, 
 def book_exit(F, i, status, st, end, count_out, volume_out):
     """Pebble ``i`` left through longshore end ``end``: ``EXPORTED``, counted with its volume in stream ``st``'s row."""
     status[i] = EXPORTED
-    book_end(st, end, pebble_volume(F[U1, i], F[U2, i], F[U3, i]), count_out, volume_out)
-
-
-@numba.njit(inline="always")
-def book_end(st, end, volume, count_out, volume_out):
-    """A pebble of ``volume`` (mm^3) left through longshore end ``end``: counted in stream ``st``'s row."""
     count_out[st, end] += 1
-    volume_out[st, end] += volume
+    volume_out[st, end] += pebble_volume(F[U1, i], F[U2, i], F[U3, i])
 
 
 @numba.njit(cache=True)
