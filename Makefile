@@ -27,8 +27,9 @@ run: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
-# everything not marked slow, under 2 minutes on a 2-core machine from an empty numba cache: half of
-# that time is numba compiling, so two pytest processes run side by side, one on FAST_A and one on
+# everything not marked slow: on this 2-core machine about 1.7 minutes with a warm numba cache and 2.5 to 5
+# from an empty one (the host's speed varies; measured 2026-12-21). Much of it is numba compiling, so two
+# pytest processes run side by side, one on FAST_A and one on
 # the rest of tests/ (a new folder joins the second); the first one's report is printed after the second
 FAST_A := tests/beach tests/config tests/multibody tests/scenes
 test-fast: $(STAMP)
