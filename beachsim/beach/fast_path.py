@@ -12,9 +12,9 @@ T(dt/2)`` (Strang) or ``T(dt) A(dt)`` (Lie), with the same kernels' equations:
 3. :func:`beachsim.beach.processes.fused_kernels.pair_abrade_walk`: each cell shuffled, each pair
    abraded and (Strang) walked by the second half-step, written once; on a 2D beach the second
    half-step's longshore walk is then the longshore process's own step (across and then along the
-   shore, the general path's order). One more pass over the state than the pass could take it in, but
-   the pairing kernel then holds no longshore code: with it, it took twice as long to compile (84 s
-   against 42 s here), which every first run of a 1D scene paid.
+   shore, the general path's order). That is one more pass over the state than walking along inside the
+   pairing pass too, but the pairing kernel then holds no longshore code: with it, the kernel took twice
+   as long to compile (84 s against 42 s here), which every first run of a 1D scene paid.
 
 The state at the end of every step is complete (outputs, snapshots, hooks and checkpoints see what
 they see on the general path), and every draw comes from the scene's own generators, so checkpoints
