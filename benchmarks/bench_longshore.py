@@ -107,18 +107,16 @@ def measure_fast_path(n, threads, repeat, scheme="euler"):
     run of these scenes takes) for the 1D beach, the 2D beach and the 2D beach with two-point longshore
     increments, and the 2D beach's Strang step on the general path (the processes one after the other, the walks
     across and along in one pass): {name: ns}."""
-    import copy as _copy
-
     from beachsim.beach.fast_path import FusedStep
 
     built = {}
     for name in ("1D (200 cells)", "2D (20 x 10 cells)", "2D, two-point longshore walk"):
-        cfg = _copy.deepcopy(_variants(n, threads, scheme)[name][0])
+        cfg = _variants(n, threads, scheme)[name][0]  # a new dict at each call
         cfg["time"]["splitting"] = "strang"
         _, procs, state = _built(cfg)
         fs = FusedStep(procs["transport"], procs["abrasion"], True, procs.get("longshore_transport"))
         built[name] = (fs, state, cfg["time"]["dt"])
-    cfg = _copy.deepcopy(_variants(n, threads, scheme)["2D (20 x 10 cells)"][0])
+    cfg = _variants(n, threads, scheme)["2D (20 x 10 cells)"][0]
     _, procs, state = _built(cfg)
     built["2D, general path"] = (_GeneralStrang(procs), state, cfg["time"]["dt"])
     clock = time.process_time if threads == 1 else time.perf_counter

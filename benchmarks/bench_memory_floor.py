@@ -39,6 +39,7 @@ from numba import prange
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from beachsim.beach.engine.inline_draws import addresses, stream_state  # noqa: E402
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch  # noqa: E402
+from beachsim.beach.engine.process import N_STREAMS  # noqa: E402
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, X, cell_index  # noqa: E402
 from beachsim.beach.processes.abrasion_kernels import shuffle_cell  # noqa: E402
 
@@ -89,7 +90,7 @@ class Skeleton:
 
     def __init__(self, fused, state):
         self.fs, self.state = fused, state
-        self.gens = tuple(np.random.default_rng(1000 + s) for s in range(8))
+        self.gens = tuple(np.random.default_rng(1000 + s) for s in range(N_STREAMS))
         self.addrs = addresses(self.gens)  # the skeleton's own streams: the model's are left alone
         cap = state.capacity
         self.ln_out, self.u3_out = np.zeros(cap), np.zeros(cap)
@@ -101,7 +102,7 @@ class Skeleton:
         ctx = tr.ctx
         c = time.perf_counter
         t0 = c()
-        walk_skeleton(st.F, st.status, st.cell, st.n, 8, ln_memo, u3_memo, ctx.n_cells / ctx.length, ctx.n_cells)
+        walk_skeleton(st.F, st.status, st.cell, st.n, N_STREAMS, ln_memo, u3_memo, ctx.n_cells / ctx.length, ctx.n_cells)
         t1 = c()
         ab.bucket(st)
         t2 = c()

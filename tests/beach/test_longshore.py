@@ -151,12 +151,11 @@ def test_the_chesil_scene_grades_fine_to_coarse_towards_portland_reduced():
 
     from beachsim.beach.longshore_stats import is_monotone, longshore_profile
     from beachsim.scenes.load import load_scene
+    from benchmarks.bench_longshore import CHESIL_REDUCED  # the benchmark measures the noises on this scene
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        cfg = load_scene("chesil_longshore", ["initial.count=3000", "domain.longshore_cells=7",
-                                              "domain.n_cells=1", "time.t_end=200", "time.output_every=400",
-                                              "output.diagnostics=['count', 'mean_length']"]).config
+        cfg = load_scene("chesil_longshore", CHESIL_REDUCED).config
     ds = Beach(cfg).run()
     _, m, n = longshore_profile(ds, t_min=100.0)
     assert n.sum() % 3000 == 0 and is_monotone(m), m
