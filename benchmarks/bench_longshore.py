@@ -18,17 +18,24 @@ Run: ``python -m benchmarks.bench_longshore [--quick]`` (niced on a shared machi
 from __future__ import annotations
 
 import copy
+import math
+import statistics
 import sys
 import time
 from pathlib import Path
 
 import numba
 import numpy as np
+from numba import prange
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from benchmarks.bench_beach import _built, _scene  # noqa: E402
+from beachsim.beach.engine.inline_draws import stream_state, walk_increment  # noqa: E402
 from beachsim.beach.engine.process import step_order  # noqa: E402
+from beachsim.beach.engine.state import ACTIVE, X  # noqa: E402
+from beachsim.beach.fast_path import FusedStep  # noqa: E402
 from beachsim.beach.processes.fused_walk import fuse_walks  # noqa: E402
+from beachsim.beach.processes.longshore import _wall, drift_of, flat_cell  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -102,19 +109,123 @@ class _GeneralStrang:
             p.step(state, t + 0.5 * dt, 0.5 * dt)
 
 
+class _SeparateHalfStep(FusedStep):
+    """The 2D fast path's Strang step as session 7 ran it: its last longshore half-step a pass of its own."""
+
+    def step(self, state, t, dt):
+        self.first.step(state, t, 0.5 * dt)
+        self.ab.bucket(state)
+        self.pairing(state, t, dt)
+        self.ab.book(state, t)
+        self.ls.step(state, t + 0.5 * dt, 0.5 * dt)
+
+
+@numba.njit(parallel=True, cache=True)
+def _walk_part(kind, F, status, cell, yr, n, streams, weights, coefs, D, dt, ly, n_y, length, n_x):
+    """The longshore walk's loop (closed ends) with one part left out by ``kind`` (:data:`PARTS`)."""
+    n_streams = streams.shape[0]
+    sig = math.sqrt(2.0 * D * dt)
+    inv_dx, inv_dy = n_x / length, n_y / ly
+    for st in prange(n_streams):
+        g = stream_state(streams, st)
+        for i in range(st * n // n_streams, (st + 1) * n // n_streams):
+            if status[i] != ACTIVE:
+                continue
+            y = F[yr, i]
+            if kind >= 7:  # both half-steps of a Strang step, as the fast path's first pass takes them
+                v = drift_of(F, i, weights, coefs) * dt
+                y = _wall(y + v + sig * walk_increment(g, kind - 7), ly, False, False)
+                y = _wall(y + v + sig * walk_increment(g, kind - 7), ly, False, False)
+            if kind != 1 and kind < 6:
+                y += drift_of(F, i, weights, coefs) * dt
+            if kind != 2 and kind < 6:
+                y += sig * walk_increment(g, 1 if kind == 5 else 0)
+            if kind != 3 and kind < 6:
+                y = _wall(y, ly, False, False)
+            F[yr, i] = y
+            cell[i] = cell[i] if kind == 4 or kind == 6 else flat_cell(F[X, i], y, inv_dx, n_x, inv_dy, n_y)
+
+
+#: the variants of :func:`_walk_part` by kind
+PARTS = {0: "the whole walk", 1: "without the drift", 2: "without the increment", 3: "without the walls",
+         4: "without the flat cell", 5: "two-point increment", 6: "loads and stores only",
+         7: "two half-steps", 8: "two half-steps, two-point"}
+
+
+def walk_parts(n: int, repeat: int = 21) -> dict:
+    """What a longshore walk's parts cost per pebble on one thread (medians of interleaved repeats, wall
+    time), beside the 1D fast path's Strang step in the same repeats: {name: ns}."""
+    cfg = _variants(n, 1, "euler")["2D (20 x 10 cells)"][0]
+    _, procs, state = _built(cfg)
+    one = _variants(n, 1, "euler")["1D (200 cells)"][0]
+    one["time"]["splitting"] = "strang"
+    _, p1, s1 = _built(one)
+    fs = FusedStep(p1["transport"], p1["abrasion"], True)
+    ls, c, dt = procs["longshore_transport"], procs["longshore_transport"].ctx, 0.5 * cfg["time"]["dt"]
+
+    def part(k):
+        _walk_part(k, state.F, state.status, state.cell, state.hot_row("y"), state.n, c.stream_states("longshore"),
+                   ls.weights, ls.coefs, ls.params["diffusivity"], dt, c.longshore_length, c.n_y, c.length, c.n_x)
+
+    runs = {name: (lambda k=k: part(k)) for k, name in PARTS.items()}
+    runs["1D fast-path Strang step"] = lambda: fs.step(s1, 0.0, 2.0 * dt)
+    old = numba.get_num_threads(), numba.get_parallel_chunksize()
+    numba.set_num_threads(1)
+    numba.set_parallel_chunksize(1)
+    times = {name: [] for name in runs}
+    try:
+        for f in runs.values():
+            f()
+        for _ in range(repeat):
+            for name, f in runs.items():
+                t0 = time.perf_counter()
+                f()
+                times[name].append((time.perf_counter() - t0) / n * 1e9)
+    finally:
+        numba.set_num_threads(old[0])
+        numba.set_parallel_chunksize(old[1])
+    return {name: statistics.median(v) for name, v in times.items()}
+
+
+def walk_parts_section(n: int) -> str:
+    t = walk_parts(n)
+    whole = t[PARTS[0]]
+    part = {"the normal increment": whole - t[PARTS[2]], "the two-point increment": t[PARTS[5]] - t[PARTS[2]],
+            "the drift (two wave classes)": whole - t[PARTS[1]], "the walls (closed)": whole - t[PARTS[3]],
+            "the flat cell": whole - t[PARTS[4]]}
+    step = t["1D fast-path Strang step"]
+    least, least2 = (t[PARTS[k]] - t[PARTS[6]] for k in (7, 8))
+    rows = ["| part | ns per pebble |", "|---|---|", f"| the whole walk (its loop) | {whole:.1f} |",
+            f"| its loads and stores only | {t[PARTS[6]]:.1f} |",
+            f"| both half-steps of a Strang step (the drift once) | {t[PARTS[7]]:.1f} |",
+            f"| the same with two-point increments | {t[PARTS[8]]:.1f} |"]
+    rows += [f"| {name} | {ns:.1f} |" for name, ns in part.items()]
+    return (f"**The least a 2D step adds** ({n:,} pebbles, 1 thread, wall time, medians of 21 repeats, every "
+            "variant interleaved with the 1D fast path's Strang step): the longshore walk's loop "
+            "(`beachsim.beach.processes.longshore`'s parts, closed ends) timed with one part left out at a time; a "
+            "part's cost is the whole walk's time less that variant's (the two-point increment's: that variant's "
+            "less the one without an increment).\n\n" + "\n".join(rows) + "\n\n"
+            f"A Strang step on a 2D beach takes two longshore half-steps. On the fast path both are in the step's "
+            f"first pass, whose loads and stores the cross-shore walk makes anyway, so what they add is at least "
+            f"the work of the two half-steps beyond the loads and stores (two increments, two wall checks, one "
+            f"drift, the flat cell; timed as one loop, so their overlap counts): **{least:.1f} ns** with normal "
+            f"increments and {least2:.1f} ns with two-point ones, against the 1D step's {step:.1f} ns in the same "
+            f"repeats: **{least / step:.0%}** and {least2 / step:.0%} of it (the goal: at most 10 %).\n")
+
+
 def measure_fast_path(n, threads, repeat, scheme="euler"):
-    """Best ns per pebble of one Strang step of the fast path (:class:`beachsim.beach.fast_path.FusedStep`, what a
+    """Median ns per pebble of one Strang step of the fast path (:class:`beachsim.beach.fast_path.FusedStep`, what a
     run of these scenes takes) for the 1D beach, the 2D beach and the 2D beach with two-point longshore
     increments, and the 2D beach's Strang step on the general path (the processes one after the other, the walks
-    across and along in one pass): {name: ns}."""
-    from beachsim.beach.fast_path import FusedStep
-
+    across and along in one pass): {name: (ns, median ratio to 1D)}."""
     built = {}
-    for name in ("1D (200 cells)", "2D (20 x 10 cells)", "2D, two-point longshore walk"):
-        cfg = _variants(n, threads, scheme)[name][0]  # a new dict at each call
+    for name, variant, kind in (("1D (200 cells)",) * 2 + (FusedStep,), ("2D (20 x 10 cells)",) * 2 + (FusedStep,),
+                                ("2D, two-point longshore walk",) * 2 + (FusedStep,),
+                                ("2D, last half-step a pass of its own", "2D (20 x 10 cells)", _SeparateHalfStep)):
+        cfg = _variants(n, threads, scheme)[variant][0]  # a new dict at each call
         cfg["time"]["splitting"] = "strang"
         _, procs, state = _built(cfg)
-        fs = FusedStep(procs["transport"], procs["abrasion"], True, procs.get("longshore_transport"))
+        fs = kind(procs["transport"], procs["abrasion"], True, procs.get("longshore_transport"))
         built[name] = (fs, state, cfg["time"]["dt"])
     cfg = _variants(n, threads, scheme)["2D (20 x 10 cells)"][0]
     _, procs, state = _built(cfg)
@@ -123,7 +234,7 @@ def measure_fast_path(n, threads, repeat, scheme="euler"):
     old = numba.get_num_threads(), numba.get_parallel_chunksize()
     numba.set_num_threads(threads)
     numba.set_parallel_chunksize(1)
-    best = {name: np.inf for name in built}
+    times = {name: [] for name in built}
     try:
         for fs, state, dt in built.values():  # warm-up: compile every kernel
             fs.step(state, 0.0, dt)
@@ -131,11 +242,14 @@ def measure_fast_path(n, threads, repeat, scheme="euler"):
             for name, (fs, state, dt) in built.items():
                 t0 = clock()
                 fs.step(state, 0.0, dt)
-                best[name] = min(best[name], clock() - t0)
+                times[name].append((clock() - t0) / n * 1e9)
     finally:
         numba.set_num_threads(old[0])
         numba.set_parallel_chunksize(old[1])
-    return {name: b / n * 1e9 for name, b in best.items()}
+    # medians, and each variant's ratio to 1D as the median of the repeats' ratios: on this host a best-of
+    # picked the repeats of a fast minute, variant by variant (ratios 0.75-2.1 in one run of session 8)
+    base = times["1D (200 cells)"]
+    return {name: (statistics.median(v), statistics.median(b / a for a, b in zip(base, v))) for name, v in times.items()}
 
 
 CHESIL_REDUCED = ["initial.count=3000", "domain.longshore_cells=7", "domain.n_cells=1", "time.t_end=200",
@@ -214,10 +328,9 @@ def run(quick: bool = False) -> str:
     for n in sizes:
         for th in threads:
             for scheme in ("euler", "rk4"):
-                res = measure_fast_path(n, th, repeat, scheme)
-                base = res["1D (200 cells)"]
-                for name, ns in res.items():
-                    fast.append(f"| {n:,} | {th} | {scheme} | {name} | {ns:.1f} | {ns / base:.3f} |")
+                res = measure_fast_path(n, th, 5 if quick else 15, scheme)
+                for name, (ns, ratio) in res.items():
+                    fast.append(f"| {n:,} | {th} | {scheme} | {name} | {ns:.1f} | {ratio:.3f} |")
     load1 = open("/proc/loadavg").read().split()[:3]
     return ("## The longshore axis: a 2D step against 1D (issue 24)\n\n"
             f"CPU: {cpu_name()}; load average before / after: {' '.join(load0)} / {' '.join(load1)}. "
@@ -231,9 +344,11 @@ def run(quick: bool = False) -> str:
             "increments normal in every variant.\n\n" + "\n".join(rows) + "\n\n" +
             "**What a run takes**: one Strang step (the scenes' default splitting) of the fast path "
             "(`beachsim.beach.fast_path.FusedStep`: on the 2D beach both half-steps walk across and along the "
-            "shore, so the longshore walk is taken twice per step), best of the repeats, the variants "
-            "interleaved; \"2D, general path\" is the same 2D Strang step with `step_path = \"general\"`, which "
-            "a 2D run took before session 7:\n\n" + "\n".join(fast) + "\n\n" +
+            "shore, so the longshore walk is taken twice per step; since session 8 the second one waits for the "
+            "next step's first pass, as in a run between outputs), the variants interleaved, medians of "
+            f"{5 if quick else 15} repeats (2D / 1D: the median of the repeats' ratios); \"2D, last half-step a pass of its own\" is that step as session 7 ran it; \"2D, "
+            "general path\" is the same 2D Strang step with `step_path = \"general\"`, which a 2D run took "
+            "before session 7:\n\n" + "\n".join(fast) + "\n\n" + walk_parts_section(sizes[-1]) + "\n" +
             noise_accuracy(range(3) if quick else range(8)))
 
 

@@ -31,13 +31,16 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from beachsim.beach.engine.budget import CHUNK_PAIR_SUBSTEPS
+from beachsim.beach.engine.process import N_STREAMS
 from beachsim.beach.engine.state import PebbleState
 from beachsim.beach.processes.abrasion import Abrasion
 from beachsim.beach.processes.friction import Friction
 from beachsim.beach.processes.fused_kernels import pair_abrade_walk
 from beachsim.beach.processes.fused_walk import WalkAcrossAndAlong
-from beachsim.beach.processes.longshore import LongshoreTransport
+from beachsim.beach.processes.longshore import LongshoreTransport, book_exports, longshore_walk_step
 from beachsim.beach.processes.transport import Transport
 
 #: values of the scene key ``step_path``
@@ -78,8 +81,9 @@ def fast_path_blocker(cfg: dict, processes: dict, clock=None) -> str | None:
     if ab.lone:
         return "abrasion.lone_abrader = 'twin'"
     ls = processes.get("longshore_transport")
-    if ls is not None and tr.ctx.stream_states("transport").shape != ls.ctx.stream_states("longshore").shape:
-        return "the longshore walk's streams are not laid out as the transport walk's"
+    if ls is not None and not (tr.ctx.stream_states("transport").shape == ls.ctx.stream_states("longshore").shape
+                               == ab.ctx.stream_states("pairing").shape):
+        return "the longshore walk's streams are not laid out as the transport walk's and the pairing's"
     return None
 
 
@@ -103,15 +107,60 @@ class FusedStep:
                  longshore: LongshoreTransport | None = None):
         self.tr, self.ab, self.strang, self.ls = transport, abrasion, strang, longshore
         self.first = transport if longshore is None else WalkAcrossAndAlong(transport, longshore)
+        self.defers = longshore is not None and strang
+        self._pending = None  # (t, dt) of the deferred longshore half-step not yet taken
+        self._b_counts = np.zeros((N_STREAMS, 2), dtype=np.int64)
+        self._b_volumes = np.zeros((N_STREAMS, 2))
 
     def step(self, state: PebbleState, t: float, dt: float) -> None:
-        """Advance ``state`` from ``t`` by one step ``dt``."""
-        self.first.step(state, t, 0.5 * dt if self.strang else dt)
+        """Advance ``state`` from ``t`` by one step ``dt`` (on a 2D Strang beach its last longshore half-step
+        deferred: :meth:`settle`)."""
+        if self.defers:
+            self.first.step(state, t, 0.5 * dt, before=self._before())
+        else:
+            self.first.step(state, t, 0.5 * dt if self.strang else dt)
         self.ab.bucket(state)
         self.pairing(state, t, dt)
         self.ab.book(state, t)
-        if self.ls is not None and self.strang:  # the second half-step along the shore, as the general path's
-            self.ls.step(state, t + 0.5 * dt, 0.5 * dt)
+        if self.defers:
+            self._pending = (t + 0.5 * dt, 0.5 * dt)
+
+    def _before(self):
+        """The deferred half-step's arguments for the next first pass (None: nothing deferred), taken."""
+        if self._pending is None:
+            return None
+        t, dt = self._pending
+        self._pending = None
+        self._b_counts[:] = 0
+        self._b_volumes[:] = 0.0
+        w, c = self.ls.climate(t, dt)
+        return (self.ab.ctx.stream_states("pairing"), w, c, dt, self._b_counts, self._b_volumes)
+
+    @property
+    def pending(self) -> bool:
+        """Whether a longshore half-step is deferred (the state is not yet the end of the last step)."""
+        return self._pending is not None
+
+    def settle(self, state: PebbleState) -> None:
+        """Take the deferred longshore half-step, if any: ``state`` is then the end of the last step.
+
+        On a 2D beach a Strang step ends with a longshore half-step. The fast path defers it into the next
+        step's first pass (the walk across and along the shore), where it costs no pass over the state of
+        its own. Its draws come from the pairing streams, pebble slice by slice as in every longshore walk,
+        so taking it here in a pass of its own gives the same numbers bit for bit: the driver settles the
+        state before anything reads it (outputs, snapshots, hooks, checkpoints, the end of a run), and the
+        output does not depend on how often that is.
+        """
+        b = self._before()
+        if b is None:
+            return
+        ls, c = self.ls, self.ls.ctx
+        o0, o1 = ls.open_ends
+        streams, w, coefs, dt, counts, volumes = b
+        longshore_walk_step(state.F, state.status, state.cell, state.hot_row("y"), state.n, streams, w, coefs,
+                            ls.params["diffusivity"], dt, c.longshore_length, c.n_y, c.length, c.n_x, o0, o1,
+                            counts, volumes, ls.noise)
+        book_exports(state, counts, volumes)
 
     def pairing(self, state: PebbleState, t: float, dt: float) -> None:
         """The step's third pass, over the records of :meth:`Abrasion.bucket`: each cell shuffled, its pairs

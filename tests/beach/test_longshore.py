@@ -332,6 +332,37 @@ def test_the_2d_fast_path_is_independent_of_threads_and_output_interval_and_resu
     assert_same_data(ref, resume(out))
 
 
+class _Looks:
+    """A hook: at each step, whether the fast path holds a deferred half-step, and (``reads``) the y it sees."""
+
+    def __init__(self, reads: bool):
+        self.reads, self.pending, self.y = reads, [], []
+
+    def after_step(self, driver, k, t):
+        self.pending.append(driver.fused.pending)
+        if self.reads:  # reading driver.state settles it
+            st = driver.state
+            self.y.append(st.F[st.hot_row("y"), :st.n].copy())
+
+
+def test_the_2d_fast_path_defers_its_last_longshore_half_step_until_the_state_is_read():
+    """Between outputs a Strang step's last longshore half-step waits for the next step's first pass; a hook
+    reading ``driver.state`` gets it taken (nothing pending then), and the run's numbers stay those of a run in
+    which nothing reads the state: the deferred and the immediate half-step draw the same numbers."""
+    cfg = scene(FUSED_2D, time={"t_end": 0.1, "output_every": 5})
+    quiet, looking = _Looks(False), _Looks(True)
+    a, b = Beach(cfg), Beach(cfg)
+    ds_a, ds_b = a.run(hooks=[quiet]), b.run(hooks=[looking])
+    assert ds_a.attrs["step_path"] == "fused"
+    assert quiet.pending == [True] * 10  # deferred after every step: the driver settles after the hooks
+    assert not (a.fused.pending or b.fused.pending)  # settled at the end of the run
+    assert looking.pending == [True] * 10 and len(looking.y) == 10
+    assert_same_data(ds_a, ds_b)
+    p = b.pebbles()
+    st = b.state
+    assert np.array_equal(looking.y[-1][st.status[:st.n] == 0], p["y"])
+
+
 def _longshore_summaries(ds) -> np.ndarray:
     """Counts by longshore row, the exports at each end, the pebble volume left and the mean length."""
     last = ds.isel(time=-1)

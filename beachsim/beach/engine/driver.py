@@ -100,7 +100,7 @@ class Driver:
                  fuse=None):
         self.cfg = cfg
         self.processes = processes
-        self.state = state
+        self._state = state
         self.diagnostics = diagnostics
         self.writer = writer
         self.transport_ops = step_order([p for p in processes.values() if p.operator == "transport"])
@@ -123,6 +123,18 @@ class Driver:
         self._stop_flag = False
         self.steps_done = 0
         self.next_snap = 0  # snapshot times done (a checkpoint records it)
+
+    @property
+    def state(self) -> PebbleState:
+        """The pebbles at the end of the last step: what outputs, hooks and checkpoints read (:meth:`settle`)."""
+        self.settle()
+        return self._state
+
+    def settle(self) -> None:
+        """Finish the last step where the fast path deferred part of it (its
+        :meth:`~beachsim.beach.fast_path.FusedStep.settle`: the same numbers as taking it at once)."""
+        if self.fused is not None:
+            self.fused.settle(self._state)
 
     @staticmethod
     def records_through(step: int, every: int, n_steps: int) -> int:
@@ -154,7 +166,7 @@ class Driver:
             else:
                 dt_p = dt
             try:
-                p.step(self.state, t, dt_p)
+                p.step(self._state, t, dt_p)
             except SystemExit as e:
                 # sys.exit in a (user's) step would end the program with its code as if all were well, the
                 # output left partial: it is a failure of that process, run_status "failed: ..."
@@ -231,7 +243,7 @@ class Driver:
                 for h in self._hooks["before_step"]:
                     h(self, k, t0)
                 if self.fused is not None:
-                    self.fused.step(self.state, t0, dt)
+                    self.fused.step(self._state, t0, dt)  # not self.state: that would settle it
                 elif self.strang:
                     self._transport(t0, 0.5 * dt)
                     self._abrasion(t0, dt)
@@ -250,6 +262,7 @@ class Driver:
                     checkpoint.after_step(self, k, output)
             else:
                 status = "completed"
+            self.settle()  # the state a Beach hands its user
             if checkpoint is not None:
                 checkpoint.at_end(self, status)
         except KeyboardInterrupt:

@@ -28,14 +28,15 @@ from numba import prange
 
 from beachsim.beach.engine.inline_draws import stream_state
 from beachsim.beach.engine.state import ACTIVE, X, PebbleState, cell_index
-from beachsim.beach.processes.longshore import LongshoreTransport, book_exit, flat_cell, walked_y
+from beachsim.beach.processes.longshore import LongshoreTransport, book_exit, book_exports, drift_of, flat_cell, walked_y_at
 from beachsim.beach.processes.transport import Transport, walked_x
 
 
 @numba.njit(parallel=True, cache=True)
 def walk_across_and_along(F, status, cell, n, t_streams, law, p, D, dt, length, reflect_offshore, ln_memo, u3_memo,
                           yr, l_streams, weights, coefs, D_y, ly, n_x, n_y, open_start, open_end, count_out,
-                          volume_out, noise, noise_y):
+                          volume_out, noise, noise_y, before, b_streams, b_weights, b_coefs, b_dt, b_count_out,
+                          b_volume_out, b_same):
     """One step of every active pebble across (``x``) and then along (``y``) the shore.
 
     The arguments are those of :func:`beachsim.beach.processes.transport.random_walk_step` (``t_streams``
@@ -44,10 +45,19 @@ def walk_across_and_along(F, status, cell, n, t_streams, law, p, D, dt, length, 
     steps', ``noise`` and ``noise_y`` the two walks' unit increments (0 normal, 1 two-point). Both stream
     sets must have the same length. Sets ``x``, ``y``, the flat cell, and ``EXPORTED`` with the per-stream
     counts of the longshore ends exactly as the two kernels one after the other.
+
+    ``before`` (the fast path's deferred longshore half-step, :class:`beachsim.beach.fast_path.FusedStep`):
+    first a longshore step by ``b_dt`` with the streams ``b_streams`` and the climate ``b_weights``,
+    ``b_coefs``, its exports counted in ``b_count_out``, ``b_volume_out``: the same numbers as that
+    :func:`~beachsim.beach.processes.longshore.longshore_walk_step` as a pass of its own before this one
+    (a pebble it exports is not walked further and keeps its cell, as there). Else the ``b_`` arguments
+    are not read. ``b_same``: its climate is this step's (the same arrays), so each pebble's drift is computed
+    once for both (the same number).
     """
     n_streams = t_streams.shape[0]
     sig = math.sqrt(2.0 * D * dt)
     sig_y = math.sqrt(2.0 * D_y * dt)
+    sig_b = math.sqrt(2.0 * D_y * b_dt)
     n_flat = n_x * n_y
     inv_flat = n_flat / length  # the cross-shore kernel's cell of a pebble that then leaves along the shore
     inv_dx = n_x / length
@@ -55,12 +65,21 @@ def walk_across_and_along(F, status, cell, n, t_streams, law, p, D, dt, length, 
     for s in prange(n_streams):
         gt = stream_state(t_streams, s)
         gl = stream_state(l_streams, s)
+        gb = stream_state(b_streams, s)
         for i in range(s * n // n_streams, (s + 1) * n // n_streams):
             if status[i] != ACTIVE:
                 continue
+            v = drift_of(F, i, weights, coefs)
+            if before:
+                vb = v if b_same else drift_of(F, i, b_weights, b_coefs)
+                y, end = walked_y_at(F, i, yr, gb, vb, D_y, b_dt, sig_b, ly, open_start, open_end, noise_y)
+                F[yr, i] = y
+                if end >= 0:
+                    book_exit(F, i, status, s, end, b_count_out, b_volume_out)
+                    continue
             x = walked_x(F, i, gt, law, p, D, dt, sig, length, reflect_offshore, ln_memo, u3_memo, noise)
             F[X, i] = x
-            y, end = walked_y(F, i, yr, gl, weights, coefs, D_y, dt, sig_y, ly, open_start, open_end, noise_y)
+            y, end = walked_y_at(F, i, yr, gl, v, D_y, dt, sig_y, ly, open_start, open_end, noise_y)
             F[yr, i] = y
             if end >= 0:
                 book_exit(F, i, status, s, end, count_out, volume_out)
@@ -83,17 +102,25 @@ class WalkAcrossAndAlong:
         self.tr, self.ls = transport, longshore
         self.name = f"{transport.name}+{longshore.name}"
 
-    def step(self, state: PebbleState, t: float, dt: float) -> None:
+    def step(self, state: PebbleState, t: float, dt: float, before=None) -> None:
+        """One step by ``dt`` from ``t``; ``before``: a longshore half-step to take first in the same pass,
+        ``(streams, weights, coefs, dt, counts, volumes)`` (:func:`walk_across_and_along`), booked first."""
         tr, ls = self.tr, self.ls
         ls.begin_step(state, t, dt)
         ln_memo, u3_memo = tr.memo(state)
         o0, o1 = ls.open_ends
         c = ls.ctx
+        l_streams = c.stream_states("longshore")
+        # without a step before, its arguments are this step's (not read; the same types: one compilation)
+        b = before or (l_streams, ls.weights, ls.coefs, dt, ls._counts, ls._volumes)
         walk_across_and_along(state.F, state.status, state.cell, state.n, tr.ctx.stream_states("transport"), tr.law,
                               tr.p, tr.params["diffusivity"], dt, tr.ctx.length, tr.reflect_offshore, ln_memo,
-                              u3_memo, state.hot_row("y"), c.stream_states("longshore"), ls.weights, ls.coefs,
+                              u3_memo, state.hot_row("y"), l_streams, ls.weights, ls.coefs,
                               ls.params["diffusivity"], c.longshore_length, c.n_x, c.n_y, o0, o1, ls._counts,
-                              ls._volumes, tr.noise, ls.noise)
+                              ls._volumes, tr.noise, ls.noise, before is not None, *b,
+                              b[1] is ls.weights and b[2] is ls.coefs)
+        if before is not None:
+            book_exports(state, before[4], before[5])
         ls.end_step(state)
 
 

@@ -156,8 +156,21 @@ def walked_y(F, i, yr, g, weights, coefs, D, dt, sig, ly, open_start, open_end, 
     Draws from the inline stream ``g``: one unit increment (``noise``: 0 normal, 1 two-point), and a uniform for a
     Brownian-bridge crossing.
     """
+    return walked_y_at(F, i, yr, g, drift_of(F, i, weights, coefs), D, dt, sig, ly, open_start, open_end, noise)
+
+
+@numba.njit(inline="always")
+def drift_of(F, i, weights, coefs):
+    """The longshore drift (m per time unit) of pebble ``i`` (b-axis ``2 u2`` mm) under the climate ``weights``, ``coefs``."""
+    return longshore_velocity(2e-3 * F[U2, i], weights, coefs)
+
+
+@numba.njit(inline="always")
+def walked_y_at(F, i, yr, g, v, D, dt, sig, ly, open_start, open_end, noise):
+    """:func:`walked_y` with the pebble's drift ``v`` (:func:`drift_of`) given: two steps of one pebble under one
+    climate compute it once (the drift of a size does not change within a walk)."""
     y0 = F[yr, i]
-    y = y0 + longshore_velocity(2e-3 * F[U2, i], weights, coefs) * dt
+    y = y0 + v * dt
     if sig > 0.0:
         y += sig * walk_increment(g, noise)
     y = _wall(y, ly, open_start, open_end)
@@ -237,6 +250,17 @@ def count_new(F, status, yr, n):
         if math.isnan(F[yr, i]):
             k += 1
     return k
+
+
+def book_exports(state: PebbleState, counts: np.ndarray, volumes: np.ndarray) -> None:
+    """Add a longshore walk's per-stream exports (``count_out``, ``volume_out`` of :func:`longshore_walk_step`)
+    to the totals of each end, the streams summed in their order (the same sum whatever the threads)."""
+    for e, end in enumerate(("start", "end")):
+        state.totals[f"exported_count_{end}"] += int(counts[:, e].sum())
+        vol = 0.0
+        for s in range(counts.shape[0]):
+            vol += float(volumes[s, e])
+        state.totals[f"exported_volume_{end}"] += vol
 
 
 def read_sea_record(p: dict, t_end: float | None = None, source: str = "<longshore_transport>") -> SeaState:
@@ -411,17 +435,18 @@ class LongshoreTransport(Process):
         self._place(state, initial=False)  # supply's new pebbles (at a fed end)
         self._counts[:] = 0
         self._volumes[:] = 0.0
-        if self._sea is not None:  # the record's sea state at the step's midpoint, one class of fraction 1
-            self.weights, self.coefs = self.record_climate(t + 0.5 * dt)
+        self.weights, self.coefs = self.climate(t, dt)
+
+    def climate(self, t: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(weights, coefficients)`` of a step from ``t`` by ``dt``: the record's sea state at the step's
+        midpoint as one class of fraction 1 (:meth:`record_climate`), else the scene's wave classes."""
+        if self._sea is not None:
+            return self.record_climate(t + 0.5 * dt)
+        return self.weights, self.coefs
 
     def end_step(self, state: PebbleState) -> None:
         """What a step does after the walk: book the pebbles it exported at each end (streams summed in order)."""
-        for e, end in enumerate(("start", "end")):
-            state.totals[f"exported_count_{end}"] += int(self._counts[:, e].sum())
-            vol = 0.0
-            for s in range(N_STREAMS):  # a fixed order: the same sum whatever the threads
-                vol += float(self._volumes[s, e])
-            state.totals[f"exported_volume_{end}"] += vol
+        book_exports(state, self._counts, self._volumes)
 
     def record_climate(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """``(weights, coefficients)`` of the record's sea state at time ``t`` (s); no drift in a calm."""
