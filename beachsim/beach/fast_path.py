@@ -10,17 +10,23 @@ T(dt/2)`` (Strang) or ``T(dt) A(dt)`` (Lie), with the same kernels' equations:
    across and then along the shore, :class:`beachsim.beach.processes.fused_walk.WalkAcrossAndAlong`);
 2. the records by cell (the abrasion process's first pass);
 3. :func:`beachsim.beach.processes.fused_kernels.pair_abrade_walk`: each cell shuffled, each pair
-   abraded and (Strang) walked by the second half-step, written once; on a 2D beach the second
-   half-step's longshore walk is then the longshore process's own step (across and then along the
-   shore, the general path's order). That is one more pass over the state than walking along inside the
-   pairing pass too, but the pairing kernel then holds no longshore code: with it, the kernel took twice
-   as long to compile (84 s against 42 s here), which every first run of a 1D scene paid.
+   abraded and (Strang) walked by the second half-step, written once.
 
-The state at the end of every step is complete (outputs, snapshots, hooks and checkpoints see what
-they see on the general path), and every draw comes from the scene's own generators, so checkpoints
-and resume are unchanged. Only the second half-step's increments are drawn from the pairing streams, in
-pairing order: each seed's output differs from the general path's, with the same distribution
-(``tests/beach/test_fast_path.py``; ``docs/performance.md``).
+On a 2D Strang beach the second half-step's longshore walk (after the walk across, the general path's
+order) is *deferred* into the next step's first pass (:meth:`FusedStep.settle`), so it costs no pass
+over the state of its own. Walking along inside the pairing pass instead (tried in session 7) made the
+pairing kernel take twice as long to compile (84 s against 42 s here), which every first run of a 1D
+scene paid; a pass of its own after the pairing pass (session 7's step) cost 4-9 % more per 2D step
+(``benchmarks/bench_longshore.py``). The deferred half-step draws from the pairing streams, pebble slice by
+slice, so taking it in a pass of its own gives the same numbers bit for bit: the driver settles the state
+before anything reads it (:attr:`beachsim.beach.engine.driver.Driver.state`: outputs, snapshots, hooks that
+read the state, checkpoints, the end of a run), and a run's output depends neither on that nor on the
+output interval.
+
+Every draw comes from the scene's own generators, so checkpoints and resume are unchanged. The second
+half-step's increments are drawn from the pairing streams (across the shore in pairing order, along it in
+pebble order): each seed's output differs from the general path's, with the same distribution
+(``tests/beach/test_fast_path.py``, ``tests/beach/test_longshore.py``; ``docs/performance.md``).
 
 It applies only to the shipped processes in their plain form (``transport``, ``abrasion``, ``friction``,
 and ``longshore_transport`` on a 2D beach); anything else (a user's process, a process of another kind,
@@ -99,8 +105,9 @@ class FusedStep:
         Strang splitting (else Lie).
     longshore : LongshoreTransport, optional
         A 2D beach's (linked) longshore process: each transport half-step walks across and then along the
-        shore, as the general path's transport operator does (the first in one pass, the second's longshore
-        walk as the process's own step after the pairing pass); its export totals are booked by it.
+        shore, as the general path's transport operator does (the first in one pass; with Strang splitting
+        the second's longshore walk deferred into the next step's first pass, :meth:`settle`); its export
+        totals are booked as the process's own.
     """
 
     def __init__(self, transport: Transport, abrasion: Abrasion, strang: bool,

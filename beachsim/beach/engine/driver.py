@@ -35,6 +35,11 @@ around step ``k`` (1-based; ``t`` its start and end time), and
 (``k = 0`` at t = 0). ``driver.n_steps``, ``driver.state`` and
 ``driver.steps_done`` are there to read; a hook observes, it does not
 change the state. The command line's progress bar is such a hook.
+``driver.state`` is the state at the end of the last step: on a 2D beach the
+fast path defers part of a step into the next one, and reading
+``driver.state`` takes that part first (the same numbers either way), so a
+hook that does not need the pebbles at every step should read it only
+when it does (the progress bar counts them only when it redraws).
 """
 from __future__ import annotations
 

@@ -14,7 +14,8 @@ half-step's increment of a pebble comes from its cell block's pairing stream (af
 uniforms, in pairing order) instead of from its position block's transport stream. Each stream's work
 is fixed, so the output does not depend on the thread count; it is statistically the same Markov
 chain (``tests/beach/test_fast_path.py``, ``docs/performance.md``). On a 2D beach this pass walks across the
-shore only (its cells are then the cross-shore kernel's); the longshore process's own step follows it.
+shore only (its cells are then the cross-shore kernel's); the longshore half-step follows in the next
+step's first pass (:meth:`beachsim.beach.fast_path.FusedStep.settle`).
 :mod:`beachsim.beach.fast_path`
 decides when this kernel is used (the shipped transport and abrasion only).
 """
