@@ -35,7 +35,7 @@ from beachsim.beach.engine.process import step_order  # noqa: E402
 from beachsim.beach.engine.state import ACTIVE, X  # noqa: E402
 from beachsim.beach.fast_path import FusedStep  # noqa: E402
 from beachsim.beach.processes.fused_walk import fuse_walks  # noqa: E402
-from beachsim.beach.processes.longshore import _wall, drift_of, flat_cell  # noqa: E402
+from beachsim.beach.processes.longshore import _wall, drift_of, flat_cell, walked_y_at  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -131,11 +131,11 @@ def _walk_part(kind, F, status, cell, yr, n, streams, weights, coefs, D, dt, ly,
         for i in range(st * n // n_streams, (st + 1) * n // n_streams):
             if status[i] != ACTIVE:
                 continue
+            if kind >= 7:  # both half-steps of a Strang step as the fast path's first pass takes them: the drift once
+                v = drift_of(F, i, weights, coefs)
+                for _ in range(2):
+                    F[yr, i] = walked_y_at(F, i, yr, g, v, D, dt, sig, ly, False, False, kind - 7)[0]
             y = F[yr, i]
-            if kind >= 7:  # both half-steps of a Strang step, as the fast path's first pass takes them
-                v = drift_of(F, i, weights, coefs) * dt
-                y = _wall(y + v + sig * walk_increment(g, kind - 7), ly, False, False)
-                y = _wall(y + v + sig * walk_increment(g, kind - 7), ly, False, False)
             if kind != 1 and kind < 6:
                 y += drift_of(F, i, weights, coefs) * dt
             if kind != 2 and kind < 6:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from beachsim.beach import Beach, ConfigError, resume
+from beachsim.beach.engine.state import ACTIVE
 from beachsim.beach.processes.longshore import climate_weights, longshore_velocity, mobility, \
     mobility_coefficients
 from testkit import FRICTION10, assert_same_data, assert_standardised_walk, scene, stop_after
@@ -360,7 +361,7 @@ def test_the_2d_fast_path_defers_its_last_longshore_half_step_until_the_state_is
     assert_same_data(ds_a, ds_b)
     p = b.pebbles()
     st = b.state
-    assert np.array_equal(looking.y[-1][st.status[:st.n] == 0], p["y"])
+    assert np.array_equal(looking.y[-1][st.status[:st.n] == ACTIVE], p["y"])
 
 
 def _longshore_summaries(ds) -> np.ndarray:

@@ -6,10 +6,11 @@ On a 2D beach the transport operator runs the cross-shore walk
 64-byte record. When the two run one right after the other (nothing steps between them and no time
 forcing scales them), :func:`walk_across_and_along` moves each pebble across and then along the
 shore while its record is in cache. Measured (``benchmarks/bench_longshore.py``): that saves 1 to
-2.5 ns per pebble-step at 10^6 pebbles, one state pass; what remains of the longshore walk's 9 to 12
-ns is its own arithmetic (a normal draw about 3.5 ns, about 1 with ``longshore_transport.noise =
-"two_point"``; the drift 2, the flat cell 2, the walls 1, in cache), the reason a 2D step costs 1.0 to 1.2
-times the 1D one with normal increments.
+2.5 ns per pebble-step at 10^6 pebbles, one state pass; what remains is the longshore walk's own
+arithmetic (``bench_longshore``'s "The least a 2D step adds", session 8, at 10^6 on one thread: the walk's
+loop 8.8 ns, of it a normal increment 3.2 ns, a two-point one 1.2, the drift 1.9, the flat cell 1.3, the
+walls 0.6), the reason a 2D step costs more than the 1D one. The fast path's first pass also takes the
+previous Strang step's deferred longshore half-step here (``before``), in the same pass.
 
 The output is the general path's bit for bit: both kernels serve the ``s``-th slice of the
 pebbles from stream ``s`` of their own role, so a pebble takes its cross-shore draws from the
@@ -28,7 +29,8 @@ from numba import prange
 
 from beachsim.beach.engine.inline_draws import stream_state
 from beachsim.beach.engine.state import ACTIVE, X, PebbleState, cell_index
-from beachsim.beach.processes.longshore import LongshoreTransport, book_exit, book_exports, drift_of, flat_cell, walked_y_at
+from beachsim.beach.processes.longshore import LongshoreTransport, book_exit, book_exports, drift_of, flat_cell, \
+    walked_y_at
 from beachsim.beach.processes.transport import Transport, walked_x
 
 
