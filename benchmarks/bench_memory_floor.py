@@ -41,7 +41,8 @@ from beachsim.beach.engine.inline_draws import addresses, stream_state  # noqa: 
 from beachsim.beach.engine.prefetch import PREFETCH_DISTANCE, prefetch  # noqa: E402
 from beachsim.beach.engine.process import N_STREAMS  # noqa: E402
 from beachsim.beach.engine.state import ACTIVE, U1, U2, U3, X, cell_index  # noqa: E402
-from beachsim.beach.processes.abrasion_kernels import shuffle_cell  # noqa: E402
+from beachsim.beach.engine import huge_pages  # noqa: E402
+from beachsim.beach.processes.abrasion_kernels import records_by_cell, shuffle_cell  # noqa: E402
 
 
 @numba.njit(parallel=True, cache=True)
@@ -111,6 +112,44 @@ class Skeleton:
         return t1 - t0, t2 - t1, c() - t2
 
 
+class SinglePrecisionSkeleton(Skeleton):
+    """The same skeleton over float32 copies of the state and records: 32-byte records instead of 64.
+
+    What a single-precision layout (issue 27: "single precision where the accuracy tables show it is
+    harmless") would save at best in memory traffic, whatever its arithmetic: the same three passes, the
+    same kernels compiled for float32 (the records by cell are the model's counting sort, on these arrays).
+    """
+
+    def __init__(self, fused, state):
+        super().__init__(fused, state)
+        cap, rows = state.capacity, state.F.shape[0]
+        width = self.fs.ab._records.shape[1] if self.fs.ab._records is not None else 8
+        self.F = huge_pages.zeros((cap, 8), dtype=np.float32).T[:rows]
+        self.F[:, :state.n] = state.F[:, :state.n]
+        self.R = huge_pages.zeros((cap, max(8, width)), dtype=np.float32)
+        self.slot, self.status, self.cell = state.slot.copy(), state.status.copy(), state.cell.copy()
+        self.idx = np.zeros(cap, dtype=np.int32)
+        self.start = np.zeros(self.fs.ab.ctx.n_cells + 1, dtype=np.int64)
+        self.counts = np.zeros_like(self.fs.ab._counts)
+        self.ln_memo, self.u3_memo = np.zeros(cap, np.float32), np.zeros(cap, np.float32)
+        self.ln_out, self.u3_out = np.zeros(cap, np.float32), np.zeros(cap, np.float32)
+        self.n = state.n
+
+    def passes(self):
+        ctx, nc = self.fs.tr.ctx, self.fs.ab.ctx.n_cells
+        c = time.perf_counter
+        t0 = c()
+        walk_skeleton(self.F, self.status, self.cell, self.n, N_STREAMS, self.ln_memo, self.u3_memo,
+                      np.float32(ctx.n_cells / ctx.length), ctx.n_cells)
+        t1 = c()
+        self.n = records_by_cell(self.F, self.slot, self.status, self.cell, self.n, nc, self.start, self.counts,
+                                 self.R)
+        t2 = c()
+        pairing_skeleton(self.R, self.idx, self.start, nc, self.addrs, self.F, self.slot, self.status, self.cell,
+                         self.ln_out, self.u3_out)
+        return t1 - t0, t2 - t1, c() - t2
+
+
 def step_passes(fused, state, dt):
     """The real step's three passes' wall times (s): :meth:`beachsim.beach.fast_path.FusedStep.step` pass by pass."""
     c = time.perf_counter
@@ -142,6 +181,11 @@ def measure(n: int, repeat: int) -> dict:
     # remembered logs belonging to other pebbles, and the step would pay a log per pebble it does not pay in a run
     _, sk_procs, sk_state = _built(cfg)
     sk = Skeleton(FusedStep(sk_procs["transport"], sk_procs["abrasion"], True), sk_state)
+    _, s32_procs, s32_state = _built(cfg)
+    s32_fused = FusedStep(s32_procs["transport"], s32_procs["abrasion"], True)
+    s32_fused.ab.bucket(s32_state)  # its records' width
+    sk32 = SinglePrecisionSkeleton(s32_fused, s32_state)
+    del s32_state  # the float32 copies are all it reads
     dt = cfg["time"]["dt"]
     old = numba.get_num_threads(), numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(1)
@@ -151,15 +195,18 @@ def measure(n: int, repeat: int) -> dict:
             numba.set_num_threads(th)
             step_passes(fused, state, dt)  # warm-up: compilation, the first touch of every buffer
             sk.passes()
-            times = {"skeleton": [], "step": []}
+            sk32.passes()
+            times = {"skeleton": [], "step": [], "single": []}
             for _ in range(repeat):
                 times["skeleton"].append(np.array(sk.passes()) / n * 1e9)
                 times["step"].append(np.array(step_passes(fused, state, dt)) / n * 1e9)
+                times["single"].append(np.array(sk32.passes()) / n * 1e9)
             tot = {k: [float(v.sum()) for v in vs] for k, vs in times.items()}
             out[th] = {k: statistics.median(v) for k, v in tot.items()}
             out[th]["ratio"] = statistics.median(b / a for a, b in zip(tot["skeleton"], tot["step"]))
             out[th]["passes"] = {p: (float(np.median([v[j] for v in times["skeleton"]])),
-                                     float(np.median([v[j] for v in times["step"]]))) for j, p in enumerate(PASSES)}
+                                     float(np.median([v[j] for v in times["step"]])),
+                                     float(np.median([v[j] for v in times["single"]]))) for j, p in enumerate(PASSES)}
     finally:
         numba.set_num_threads(old[0])
         numba.set_parallel_chunksize(old[1])
@@ -173,16 +220,19 @@ def run(quick: bool = False) -> str:
     repeats = {10**5: 7, 10**6: 15, 10**7: 7}
     load0 = open("/proc/loadavg").read().split()[:3]
     rows = ["| N | threads | skeleton ns per pebble-step | step ns per pebble-step | step / skeleton (median of "
-            "the repeats) | skeleton, 1000 steps at this N |", "|---|---|---|---|---|---|"]
-    passes = ["| N | threads | pass | skeleton ns per pebble | step ns per pebble | step - skeleton |",
-              "|---|---|---|---|---|---|"]
+            "the repeats) | skeleton, 1000 steps at this N | single-precision skeleton ns | the step with it, "
+            "1000 steps |", "|---|---|---|---|---|---|---|---|"]
+    passes = ["| N | threads | pass | skeleton ns per pebble | step ns per pebble | step - skeleton | "
+              "single-precision skeleton ns |", "|---|---|---|---|---|---|---|"]
     for n in sizes:
         res = measure(n, repeats[n])
         for th, r in res.items():
+            with32 = r["step"] - r["skeleton"] + r["single"]
             rows.append(f"| {n:.0e} | {th} | {r['skeleton']:.1f} | {r['step']:.1f} | {r['ratio']:.2f} | "
-                        f"{r['skeleton'] * n * 1000 / 1e9 / 60:.1f} min |")
-            for p, (a, b) in r["passes"].items():
-                passes.append(f"| {n:.0e} | {th} | {p} | {a:.1f} | {b:.1f} | {b - a:+.1f} |")
+                        f"{r['skeleton'] * n * 1000 / 1e9 / 60:.1f} min | {r['single']:.1f} | "
+                        f"{with32 * n * 1000 / 1e9 / 60:.1f} min |")
+            for p, (a, b, c) in r["passes"].items():
+                passes.append(f"| {n:.0e} | {th} | {p} | {a:.1f} | {b:.1f} | {b - a:+.1f} | {c:.1f} |")
     load1 = open("/proc/loadavg").read().split()[:3]
     return ("## The memory floor of the fast path's step (issue 27)\n\n"
             f"CPU: {cpu_name()}; load average before / after: {' '.join(load0)} / {' '.join(load1)}. "
@@ -191,7 +241,11 @@ def run(quick: bool = False) -> str:
             "memo and cell traffic, the model's own records by cell, and the pairing pass's shuffle, prefetched "
             "gather and writes), the two interleaved in each repeat, each on a state of its own; wall time, medians. The "
             "skeleton's time is the least a step of this design takes on this machine; the target of issue 27 "
-            "(10^7 pebbles, 1000 steps in 7 min on 2 threads) is 42 ns per pebble-step.\n\n" + "\n".join(rows)
+            "(10^7 pebbles, 1000 steps in 7 min on 2 threads) is 42 ns per pebble-step. The single-precision skeleton "
+            "makes the same passes over float32 copies of the state and records (32-byte records, "
+            "`SinglePrecisionSkeleton`): what single precision would save at best in memory traffic. \"The step "
+            "with it\" is the step with its skeleton's time replaced by that one, its arithmetic unchanged: the "
+            "most a single-precision layout could give unless its arithmetic overlapped the traffic better.\n\n" + "\n".join(rows)
             + "\n\nPass by pass (medians of the same repeats; the step's first half-step is the transport "
             "process's own, its pairing pass includes the booking of the totals):\n\n" + "\n".join(passes) + "\n")
 
