@@ -160,35 +160,45 @@ def _compare(n, configs, repeat):
     return out
 
 
-def _end_to_end(n=10**7, steps=(4, 12), noises=("gaussian", "two_point")):
+def _end_to_end(n=10**7, steps=(4, 12), noises=("gaussian", "two_point"), repeat=3):
     """Wall time of a whole in-memory ``Beach.run`` of ``combined`` with ``n`` pebbles, Euler, no snapshots.
 
     Runs of ``steps[0]`` and ``steps[1]`` steps (two output records each) give the cost per step (their
     difference over the extra steps) and the fixed cost (the population, the outputs); the 1000-step time
-    is projected from them, on 1 and 2 threads, for each walk noise (``transport.noise``; the noises'
-    runs interleaved, so that both see the same host). Returns {(threads, noise): figures}."""
+    is projected from them, on 1 and 2 threads, for each walk noise (``transport.noise``). The pair of runs
+    is taken ``repeat`` times, the noises' runs interleaved so that both see the same host; the figures are
+    the medians of the repeats' (a single pair moved 1.8x between the noises in one run of session 8, more
+    than the noises differ). Returns {(threads, noise): figures}, ``projections`` each repeat's (s)."""
+    import statistics
+
     from beachsim.beach import Beach
+
+    def one(threads, z, k):
+        cfg = _combined(n, threads)
+        cfg["abrasion"] = dict(cfg["abrasion"], scheme="euler")
+        cfg["transport"] = dict(cfg["transport"], noise=z)
+        cfg["time"] = dict(cfg["time"], t_end=k * cfg["time"]["dt"], output_every=k)
+        t0 = time.perf_counter()
+        ds = Beach(cfg).run()
+        # the driver's loop (steps and output records), the whole run, the path taken
+        return float(ds.attrs["wall_seconds"]), time.perf_counter() - t0, str(ds.attrs["step_path"])
 
     res = {}
     for threads in (1, 2):
-        walls = {z: [] for z in noises}
-        loops = {z: [] for z in noises}
-        for k in (2,) + tuple(steps):  # the first run warms up (compilation, the first huge pages); not used
+        for z in noises:  # warm-up: compilation, the first huge pages; not used
+            one(threads, z, 2)
+        got = {z: [] for z in noises}
+        for _ in range(repeat):
             for z in noises:
-                cfg = _combined(n, threads)
-                cfg["abrasion"] = dict(cfg["abrasion"], scheme="euler")
-                cfg["transport"] = dict(cfg["transport"], noise=z)
-                cfg["time"] = dict(cfg["time"], t_end=k * cfg["time"]["dt"], output_every=k)
-                t0 = time.perf_counter()
-                ds = Beach(cfg).run()
-                walls[z].append(time.perf_counter() - t0)
-                loops[z].append(float(ds.attrs["wall_seconds"]))  # the driver's loop: steps and output records
+                got[z].append((one(threads, z, steps[0]), one(threads, z, steps[1])))
         for z in noises:
-            w, lp = walls[z][1:], loops[z][1:]
-            per = (lp[1] - lp[0]) / (steps[1] - steps[0])
-            fixed = w[0] - steps[0] * per
-            res[threads, z] = dict(walls=w, per_step=per, fixed=fixed, projected=fixed + 1000 * per,
-                                   ns=per / n * 1e9, path=str(ds.attrs["step_path"]))
+            per = [(b[0] - a[0]) / (steps[1] - steps[0]) for a, b in got[z]]
+            fixed = [a[1] - steps[0] * p for (a, _), p in zip(got[z], per)]
+            proj = [f + 1000 * p for f, p in zip(fixed, per)]
+            w = [statistics.median(a[1] for a, _ in got[z]), statistics.median(b[1] for _, b in got[z])]
+            res[threads, z] = dict(walls=w, per_step=statistics.median(per), fixed=statistics.median(fixed),
+                                   projected=statistics.median(proj), projections=proj,
+                                   ns=statistics.median(per) / n * 1e9, path=got[z][0][0][2])
     return res
 
 
@@ -543,12 +553,15 @@ def run(quick: bool = False) -> str:
               "the cost per step, the rest the fixed cost: population and two output records), then projected "
               "to 1000 steps; with the walk's normal increments (the default) and with two-point ones "
               "(`transport.noise = \"two_point\"`, the simplified weak Euler scheme; its accuracy is in "
-              "`docs/accuracy.md`), the two runs interleaved:", "",
+              "`docs/accuracy.md`), the two noises' runs interleaved; each pair of runs taken three times, the "
+              "medians of the three (the last column: each one's projection):", "",
               "| threads | walk noise | path | wall s (4 / 12 steps) | per step s | ns per pebble-step | fixed s | "
-              "1000 steps, projected |", "|---|---|---|---|---|---|---|---|"]
+              "1000 steps, projected | the repeats' projections |", "|---|---|---|---|---|---|---|---|---|"]
     for (t, z), e in e2e.items():
+        each = ", ".join(f"{v / 60:.1f}" for v in e["projections"])
         lines.append(f"| {t} | {z} | {e['path']} | {e['walls'][0]:.1f} / {e['walls'][1]:.1f} | "
-                     f"{e['per_step']:.3f} | {e['ns']:.1f} | {e['fixed']:.1f} | **{e['projected'] / 60:.1f} min** |")
+                     f"{e['per_step']:.3f} | {e['ns']:.1f} | {e['fixed']:.1f} | **{e['projected'] / 60:.1f} min** | "
+                     f"{each} min |")
     lines += ["", "Target of issue 27: under 7 minutes on two threads: " + "; ".join(
         f"{z} {'met' if e2e[2, z]['projected'] < 420 else 'not met'} ({e2e[2, z]['projected'] / 60:.1f} min)"
         for z in ("gaussian", "two_point") if (2, z) in e2e) + "."]
