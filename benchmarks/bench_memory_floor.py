@@ -121,7 +121,9 @@ class SinglePrecisionSkeleton(Skeleton):
     """
 
     def __init__(self, fused, state):
-        super().__init__(fused, state)
+        self.fs = fused
+        self.gens = tuple(np.random.default_rng(1000 + s) for s in range(N_STREAMS))  # the float64 skeleton's seeds
+        self.addrs = addresses(self.gens)
         cap, rows = state.capacity, state.F.shape[0]
         width = self.fs.ab._records.shape[1] if self.fs.ab._records is not None else 8
         self.F = huge_pages.zeros((cap, 8), dtype=np.float32).T[:rows]
