@@ -7,7 +7,8 @@ runner :func:`beachsim.ensemble.member.run_member`). Each member is the
 scene :func:`member_scene` (output only at t = 0 and t_end: outputs observe,
 they do not change the run) with the candidate's values as ``--set``
 overrides (:func:`candidate_overrides`, exact: ``repr`` of a float reads
-back bit for bit) and its seed. On the worker :func:`reduce_run` reduces
+back bit for bit) and its seed, validated on its worker (``evaluate(validate="workers")``: the
+client validates only the first member of a batch). On the worker :func:`reduce_run` reduces
 the member to the model's counterpart of each observation (:class:`Plan`),
 reading its final pebbles.
 """
@@ -180,7 +181,8 @@ def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, pla
     seeds = [int(s) for s in seeds]
     members = [(candidate_overrides(v), s) for v in candidates for s in seeds]
     res = evaluate(member_scene(config), members, client=client, reduce=partial(reduce_run, plan=plan),
-                   final_pebbles=True, processes=processes, name=source, resume=resume, members_per_task="auto")
+                   final_pebbles=True, processes=processes, name=source, resume=resume, members_per_task="auto",
+                   validate="workers")
     m = len(seeds)
     out = []
     for i, values in enumerate(candidates):

@@ -1,7 +1,9 @@
 """One member on a worker: an ordinary ``Beach(config).run()``, its result written to the store or returned."""
 from __future__ import annotations
 
+import copy
 import importlib.machinery
+import json
 import os
 import sys
 import time
@@ -11,9 +13,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from beachsim.beach import Beach
+from beachsim.beach.schema import BASE_SCHEMA
 from beachsim.config.input_files import InputFileError, load_module_file
+from beachsim.config.keys import ConfigError
 from beachsim.config.values import ConfigWarning
 from beachsim.ensemble import store as st
+from beachsim.scenes import Scene, load_scene
 
 
 @dataclass(frozen=True)
@@ -25,7 +30,8 @@ class MemberTask:
     case, member : int
         Position in the ensemble (``case`` 0 and ``member`` = index for :func:`evaluate`).
     config : dict
-        The member's validated configuration (its seed included).
+        The member's validated configuration (its seed included); with
+        ``overrides``, the scene they apply to (its ``seed`` the member's).
     source : str
         The scene's file or name (the ``source`` of ``Beach``).
     processes : dict or bytes
@@ -36,6 +42,11 @@ class MemberTask:
     hooks : tuple or bytes
         Driver hooks passed to ``Beach.run`` (they observe; they must not
         change the state), or the tuple packed by :func:`pack_processes`.
+    overrides : tuple of str
+        ``KEY=VALUE`` overrides the worker applies to ``config`` and validates
+        (``load_scene``) before the run: ``evaluate(validate="workers")``, which
+        takes that cost off the driver (:func:`member_config`). Empty: ``config``
+        is the member's, validated by the driver.
     """
 
     case: int
@@ -44,6 +55,7 @@ class MemberTask:
     source: str = "<config>"
     processes: dict | bytes = field(default_factory=dict)
     hooks: tuple | bytes = ()
+    overrides: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -106,6 +118,59 @@ def _unpack(obj, kind):
     return kind(obj or ())
 
 
+def with_seed(sc: Scene | None, seed) -> dict | None:
+    """A copy of the validated ``sc.config`` with its seed replaced by ``seed`` (checked as the schema checks it),
+    or None when there is no such scene yet or ``seed`` is not a valid seed (then the caller validates the
+    member in full, which raises the usual error). A calibration runs every candidate with the same seeds:
+    validating each candidate once and not each of its members took half the client's time (9 ms a member).
+    Validation does not depend on the seed beyond this check (the seed is drawn from only when the run starts).
+    """
+    value = checked_seed(sc, seed)
+    if value is None:
+        return None
+    config = copy.deepcopy(sc.config)
+    config[sc.scene_kind.seed_key] = value
+    return config
+
+
+def checked_seed(sc: Scene | None, seed) -> int | None:
+    """``seed`` as the schema checks the seed key of ``sc``'s kind, or None (no scene, or a seed it refuses)."""
+    if sc is None:
+        return None
+    key = sc.scene_kind.seed_key
+    try:
+        return BASE_SCHEMA[key].check(int(seed), key, str(sc.path or sc.name))
+    except (ConfigError, KeyError, TypeError, ValueError):
+        return None
+
+
+def member_config(task: MemberTask, processes: dict, cache: dict | None = None) -> dict:
+    """The validated configuration ``task`` runs: ``task.config``, or with ``task.overrides`` that scene
+    overridden and validated here, on the worker, as the driver would (``load_scene``; an invalid member
+    raises ``ScenarioError``, which fails it).
+
+    ``cache`` (a dict kept by the caller across tasks) holds each scene validated so far, by its overrides
+    and its configuration without the seed: the members of a candidate differ only by the seed, and are
+    validated once (:func:`with_seed`).
+    """
+    if not task.overrides:
+        return task.config
+    seed = task.config["seed"]
+    key = None
+    if cache is not None:
+        key = (task.overrides, json.dumps({k: v for k, v in task.config.items() if k != "seed"}, sort_keys=True,
+                                          default=str))
+        config = with_seed(cache.get(key), seed)
+        if config is not None:
+            return config
+    with warnings.catch_warnings():  # the driver validated the first member and showed its warnings once
+        warnings.simplefilter("ignore", ConfigWarning)
+        sc = load_scene(task.config, list(task.overrides), processes=processes, name=task.source)
+    if key is not None:
+        cache[key] = sc
+    return sc.config
+
+
 @dataclass
 class MemberResult:
     """The outcome of one member.
@@ -138,7 +203,7 @@ class MemberResult:
 
 
 def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce=None,
-               final_pebbles: bool = False) -> MemberResult:
+               final_pebbles: bool = False, cache: dict | None = None) -> MemberResult:
     """Run one member (on a worker); a scientific failure is returned, not raised.
 
     Parameters
@@ -157,21 +222,26 @@ def run_member(task: MemberTask, *, store: str | None = None, times=None, reduce
         per-pebble state ``Beach.pebbles()`` (a dict of arrays: ``x``,
         ``u1``, ``u2``, ``u3``, ``cell``, ...), for a reduction that needs
         more than the output (calibration's pebble samples).
+    cache : dict, optional
+        Scenes validated on this worker (:func:`member_config`), shared by the members of one task.
 
     Returns
     -------
     MemberResult
         ``status = "failed"`` with the message for any ``Exception`` the run
-        raises (a too-large step, a user process error); the other members go on.
+        raises (a too-large step, a user process error, a member invalid on the worker); the other
+        members go on.
     """
     if final_pebbles and reduce is None:
         raise ValueError("final_pebbles=True: give the reduce(dataset, pebbles) that reads them")
     seed = int(task.config["seed"])
     t0 = time.perf_counter()
     try:
+        processes = _unpack(task.processes, dict)
+        config = member_config(task, processes, cache)
         with warnings.catch_warnings():  # the driver validated this config and showed its warnings once
             warnings.simplefilter("ignore", ConfigWarning)
-            beach = Beach(task.config, source=task.source, processes=_unpack(task.processes, dict))
+            beach = Beach(config, source=task.source, processes=processes)
         ds = beach.run(hooks=_unpack(task.hooks, tuple))
         if ds.attrs.get("run_status") != "completed":
             raise RuntimeError(f"run ended with run_status = {ds.attrs.get('run_status')!r}")
@@ -204,4 +274,5 @@ def run_members(tasks: list[MemberTask], **kw) -> list[MemberResult]:
     2-core machine that cost is 4-5 ms of the client process's CPU per task, taken from the cores the
     members run on (``docs/performance.md``, calibration).
     """
-    return [run_member(t, **kw) for t in tasks]
+    cache: dict = {}  # scenes validated here (evaluate(validate="workers")): once per candidate, not per member
+    return [run_member(t, cache=cache, **kw) for t in tasks]

@@ -20,7 +20,7 @@ import os
 import pickle
 import tempfile
 import uuid
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 
 import xarray as xr
@@ -32,7 +32,7 @@ from beachsim.config.extras import require
 from beachsim.config.keys import ConfigError
 from beachsim.ensemble import store as st
 from beachsim.ensemble.cluster import open_client
-from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member, run_members
+from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member, run_members, checked_seed, with_seed
 from beachsim.ensemble.plan import Plan, plan_ensemble
 from beachsim.scenes import Scene, load_scene
 
@@ -168,14 +168,15 @@ def task_groups(n: int, workers: int, per_task: int | str = 1) -> list[range]:
     """Consecutive groups of the ``n`` members, each run as one dask task (:func:`_submit_and_wait`).
 
     ``per_task = 1``: one member per task (an ensemble: members of seconds or more, each reported, kept and
-    retried on its own). ``"auto"`` (calibration: batches of short members): about three members per task,
-    in a multiple of ``workers`` tasks so that every worker gets the same number, and never fewer tasks
-    than workers. The grouping changes where a member runs, not its result.
+    retried on its own). ``"auto"`` (calibration: batches of short members): one task per worker, the
+    members shared out in consecutive groups whose sizes differ by one at most (never more tasks than
+    members). Each task costs the scheduler about 5 ms of the client's CPU on this project's 2-core
+    machine, taken from the cores the members run on; a calibration's members take 10-30 ms. The
+    grouping changes where a member runs, not its result.
     """
     if per_task != "auto":
         return [range(a, min(a + per_task, n)) for a in range(0, n, per_task)]
-    per_worker = max(1, n // (3 * max(1, workers)))
-    tasks = min(n, max(1, workers) * per_worker)
+    tasks = min(n, max(1, workers))
     bounds = [round(k * n / tasks) for k in range(tasks + 1)] if tasks else [0]
     return [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
 
@@ -236,28 +237,12 @@ def _lost(task: MemberTask, err: BaseException, store: str | None) -> MemberResu
     return MemberResult(task.case, task.member, int(task.config["seed"]), "failed", msg)
 
 
-def _with_seed(sc: Scene | None, seed) -> dict | None:
-    """A copy of the validated ``sc.config`` with its seed replaced by ``seed`` (checked as the schema checks it),
-    or None when there is no such scene yet or ``seed`` is not a valid seed (then the caller validates the
-    member in full, which raises the usual error). A calibration runs every candidate with the same seeds:
-    validating each candidate once and not each of its members took half the client's time (9 ms a member)."""
-    if sc is None:
-        return None
-    key = sc.scene_kind.seed_key
-    try:
-        value = BASE_SCHEMA[key].check(int(seed), key, str(sc.path or sc.name))
-    except (ConfigError, KeyError, TypeError, ValueError):
-        return None
-    config = copy.deepcopy(sc.config)
-    config[key] = value
-    return config
-
-
 def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None, scheduler: str | None = None,
              workers: int | None = None, reduce: Callable | None = None, final_pebbles: bool = False,
              processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
              name: str | None = None, resume: str | os.PathLike | None = None, dashboard: bool = False,
-             log: Callable[[str], None] | None = None, members_per_task: int | str = 1) -> list[MemberResult]:
+             log: Callable[[str], None] | None = None, members_per_task: int | str = 1,
+             validate: str = "client") -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -299,10 +284,18 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         As for :func:`run`.
     members_per_task : int or "auto"
         Members run one after the other in one dask task (:func:`task_groups`): 1 (the default) for
-        members of seconds or more; ``"auto"`` for many short ones (a calibration's batches), about three
-        per task and the same number of tasks on every worker, which saves the scheduler's cost per task
-        (4-5 ms of the client's CPU on this project's 2-core machine). Results do not depend on it; a
+        members of seconds or more; ``"auto"`` for many short ones (a calibration's batches), one task
+        per worker, which saves the scheduler's cost per task (4-5 ms of the client's CPU on this
+        project's 2-core machine). Results do not depend on it; a
         task lost with its worker fails all its members.
+    validate : {"client", "workers"}
+        Where the members are validated. ``"client"`` (the default): all of them here, before anything
+        runs. ``"workers"`` (calibration: many candidates, each a few ms to validate, serial on the
+        client while the workers wait): the first member here (so a bad override key or value of the
+        batch's first member, or a bad scene, raises here as usual), every other member on its worker,
+        with the same ``load_scene``, so the same configuration; one invalid there fails with its
+        ``ScenarioError`` message (status ``"failed"``). Only for a scene given as a mapping (the
+        workers may not see the client's files).
 
     Returns
     -------
@@ -319,6 +312,10 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     """
     if final_pebbles and reduce is None:
         raise ValueError("final_pebbles=True: give the reduce(dataset, pebbles) that reads them")
+    if validate not in ("client", "workers"):
+        raise ValueError(f"validate: {validate!r} is not allowed; allowed: 'client', 'workers'")
+    if validate == "workers" and not isinstance(scene, Mapping):
+        raise ValueError(f"validate='workers' needs the scene as a mapping (a configuration dict); got {scene!r}")
     if members_per_task != "auto" and (isinstance(members_per_task, bool) or not isinstance(members_per_task, int)
                                        or members_per_task < 1):
         raise ValueError(f"members_per_task: {members_per_task!r} is not allowed; allowed: an integer >= 1 or "
@@ -336,7 +333,16 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         if isinstance(ovs, str):
             raise ValueError(f"members[{n}]: the overrides must be a list of KEY=VALUE strings; got the string "
                              f"{ovs!r}")
-        config = _with_seed(checked.get(tuple(ovs)), seed)
+        config = with_seed(checked.get(tuple(ovs)), seed)
+        if config is None and validate == "workers" and checked:
+            # validated on its worker from the scene and its overrides; the seed checked here already
+            first = next(iter(checked.values()))
+            value = checked_seed(first, seed)
+            if value is not None:
+                tasks.append(MemberTask(case=0, member=n, config={**base, first.scene_kind.seed_key: value},
+                                        source=str(first.path or first.name), processes=packed, hooks=packed_hooks,
+                                        overrides=tuple(ovs)))
+                continue
         if config is None:  # the first member of these overrides (or a seed to be refused): the whole validation
             sc = load_scene(base, common + list(ovs), seed=int(seed), processes=procs, name=name)
             if not sc.scene_kind.ensembles:
@@ -384,6 +390,8 @@ def _fingerprint(obj) -> str:
 def _member_key(task: MemberTask, salt: str) -> str:
     """A hash of what determines a member's result: its configuration (seed included), user processes, reduction."""
     blob = json.dumps(task.config, sort_keys=True, default=str) + _fingerprint(task.processes) + salt
+    if task.overrides:  # validated on the worker: the scene and its overrides determine the member
+        blob += json.dumps(list(task.overrides))
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 

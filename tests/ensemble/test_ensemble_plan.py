@@ -233,9 +233,9 @@ def test_template_time_keeps_the_scene_clock():
 
 @given(hs.integers(0, 300), hs.integers(1, 8))
 def test_task_groups_cover_every_member_once_in_order(n, workers):
-    """``task_groups``: consecutive groups covering 0..n-1 once; ``"auto"`` makes about three members per task in
-    the same number of tasks per worker (a multiple of the workers, or one member per task when there are
-    fewer members than that), sizes within one of each other; an integer is the largest group size."""
+    """``task_groups``: consecutive groups covering 0..n-1 once; ``"auto"`` makes one task per worker (one member
+    per task when there are fewer members than workers), sizes within one of each other; an integer is the
+    largest group size."""
     from beachsim.ensemble.run import task_groups
 
     auto = task_groups(n, workers, "auto")
@@ -244,10 +244,7 @@ def test_task_groups_cover_every_member_once_in_order(n, workers):
     if n:
         sizes = [len(g) for g in auto]
         assert max(sizes) - min(sizes) <= 1
-        if n < 3 * workers:
-            assert len(auto) == min(n, workers)
-        else:
-            assert len(auto) % workers == 0 and 3 <= n / len(auto) < 6
+        assert len(auto) == min(n, workers)
     for per in (1, 2, 5):
         g = task_groups(n, workers, per)
         assert [i for r in g for i in r] == list(range(n)) and all(1 <= len(r) <= per for r in g)

@@ -1,10 +1,13 @@
-"""Members that differ only by their seed are validated once (issue 27: the calibration client's time)."""
+"""Members that differ only by their seed are validated once, and may be validated on their worker (issue 27: the
+calibration client's time)."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from beachsim import ensemble
-from beachsim.ensemble.run import _with_seed
+from beachsim.ensemble.member import MemberTask, member_config
+from beachsim.ensemble.member import with_seed as _with_seed
 from beachsim.scenes import ScenarioError, load_scene
 
 
@@ -23,3 +26,65 @@ def test_an_invalid_seed_of_a_later_member_is_refused_as_before(seed):
     assert _with_seed(first, seed) is None  # the caller then validates the member in full
     with pytest.raises(ScenarioError, match="seed"):  # before any member runs: no client is needed
         ensemble.evaluate("combined", [(["initial.count=50"], 3), (["initial.count=50"], seed)], client=object())
+
+
+@pytest.mark.parametrize("name, overrides", [("combined", ["transport.restoring_rate=3.0"]),
+                                             ("chesil_longshore", ["initial.count=100", "transport.restoring_rate=2.5"])])
+def test_a_member_validated_on_its_worker_has_the_drivers_configuration(name, overrides):
+    """``member_config`` of a task carrying the scene and its overrides (``evaluate(validate="workers")``) is
+    ``load_scene(scene, overrides, seed=seed).config``, with and without the worker's cache of validated
+    scenes (members of a candidate differ by the seed only); a task without overrides runs its config as is."""
+    base = load_scene(name).config
+    cache: dict = {}
+    for seed in (0, 7, 2**63 - 1, 7):
+        task = MemberTask(case=0, member=0, config={**base, "seed": seed}, overrides=tuple(overrides))
+        want = load_scene(base, overrides, seed=seed).config
+        assert member_config(task, {}) == want
+        assert member_config(task, {}, cache) == want
+    assert len(cache) == 1
+    other = MemberTask(case=0, member=0, config={**base, "seed": 7}, overrides=("transport.restoring_rate=1.5",))
+    assert member_config(other, {}, cache)["transport"]["restoring_rate"] == 1.5 and len(cache) == 2
+    plain = MemberTask(case=0, member=0, config=want)
+    assert member_config(plain, {}, cache) is want
+
+
+def test_an_invalid_member_validated_on_its_worker_fails_alone_with_the_drivers_message():
+    """A member whose override is invalid fails on its worker with the ``ScenarioError`` the driver would have
+    raised (``run_member`` returns it as a failed member; the others run)."""
+    from beachsim.ensemble.member import run_member
+
+    base = load_scene("combined", ["initial.count=50", "time.t_end=0.05"]).config
+    bad = MemberTask(case=0, member=1, config={**base, "seed": 4}, overrides=("transport.restoring_rate=-1.0",))
+    with pytest.raises(ScenarioError) as want:
+        load_scene(base, ["transport.restoring_rate=-1.0"], seed=4)
+    r = run_member(bad, reduce=lambda ds: 0.0)
+    assert r.status == "failed" and r.seed == 4
+    assert r.message == f"ScenarioError: {' '.join(str(want.value).split())}"
+
+
+def test_validation_on_the_workers_gives_the_same_members_bit_for_bit(dask_client):
+    """``evaluate(validate="workers")`` returns what ``validate="client"`` returns, bit for bit, member by member
+    (a member invalid on its worker failed with its message; the first member of the batch, invalid, raises
+    on the client before anything runs); it takes the scene as a mapping only, and ``validate`` is checked."""
+    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]).config
+    members = [(["transport.restoring_rate=2.0"], 5), (["transport.restoring_rate=2.0"], 6),
+               (["transport.restoring_rate=3.5"], 5), (["transport.restoring_rate=-1.0"], 6),
+               (["transport.restoring_rate=3.5"], 6)]
+    reduce = _last_mean
+    want = ensemble.evaluate(base, [m for m in members if "-1.0" not in m[0][0]], client=dask_client, reduce=reduce)
+    got = ensemble.evaluate(base, members, client=dask_client, reduce=reduce, members_per_task="auto",
+                            validate="workers")
+    assert [r.status for r in got] == ["completed", "completed", "completed", "failed", "completed"]
+    assert "ScenarioError" in got[3].message and "transport.restoring_rate" in got[3].message
+    for a, b in zip([r for r in got if r.ok], want):
+        assert (a.seed, a.member >= b.member) == (b.seed, True) and np.array_equal(a.value, b.value, equal_nan=True)
+    with pytest.raises(ScenarioError, match="restoring_rate"):
+        ensemble.evaluate(base, members[3:], client=dask_client, reduce=reduce, validate="workers")
+    with pytest.raises(ValueError, match="validate='workers' needs the scene as a mapping"):
+        ensemble.evaluate("combined", members[:1], client=dask_client, validate="workers")
+    with pytest.raises(ValueError, match="validate: 'driver' is not allowed; allowed: 'client', 'workers'"):
+        ensemble.evaluate(base, members[:1], client=dask_client, validate="driver")
+
+
+def _last_mean(ds):
+    return ds.mean_length.isel(time=-1).values
