@@ -66,6 +66,21 @@ def _round_trip(client, repeat: int = 30) -> float:
     return statistics.median(times)
 
 
+def _runner_round_trip(client, repeat: int = 30) -> float:
+    """Median wall time (s) of one round of trivial calls to ``client``'s member runners (one per worker)."""
+    import statistics
+
+    from beachsim.ensemble.runners import runner_pool
+
+    times = []
+    with runner_pool(client) as pool:
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            [f.result() for f in pool.call([[] for _ in range(len(pool))], {})]
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
 def _cpu(client) -> tuple[float, float, float]:
     """CPU seconds so far of this process's main thread, of its other threads, and of ``client``'s workers."""
     import psutil
@@ -96,35 +111,37 @@ def run(quick: bool = False) -> str:
         for c in clients.values():  # warm the workers (imports, numba cache)
             calibrate(cases[0][1], cases[0][2], cases[0][3], members=2, seed=7, client=c)
         latency = _round_trip(c2)
+        runner_latency = _runner_round_trip(c2)
         for name, scene, obs, fit, truth in cases:
             for opt in optimizers:
                 walls = {1: [], 2: []}
                 got = {}
-                cpu = []
+                cpu, cpu1 = [], []
                 for _ in range(repeat):
                     for w, c in clients.items():
                         before = _cpu(c)
                         t0 = time.perf_counter()
                         r = calibrate(scene, obs, fit, members=2, seed=7, client=c, optimizer=opt)
                         walls[w].append(time.perf_counter() - t0)
-                        if w == 2:
-                            cpu.append([b - a for a, b in zip(before, _cpu(c))])
+                        (cpu if w == 2 else cpu1).append([b - a for a, b in zip(before, _cpu(c))])
                         got[w] = (r.n_runs, "; ".join(f"{k.split('.')[-1]} = {r.values[k]:.3f} +- {r.std[k]:.3f} "
                                                       f"(true {v:.3f})" for k, v in truth.items()))
                 if got[1] != got[2]:
                     raise RuntimeError(f"{name}, {opt}: 1 and 2 workers gave different fits: {got}")
                 ratio = statistics.median(a / b for a, b in zip(walls[1], walls[2]))
                 main, other, work = (statistics.median(x) for x in zip(*cpu))
+                work1 = statistics.median(x[2] for x in cpu1)
                 floor = main + (work + other) / 2.0  # the main thread serial, the rest spread over 2 cores
                 rows.append((name, opt, got[1][0], statistics.median(walls[1]), statistics.median(walls[2]), ratio,
-                             main, other, work, statistics.median(walls[1]) / floor, got[1][1]))
+                             main, other, work, work1, statistics.median(walls[1]) / floor, got[1][1]))
     out = ["## Calibration twin experiments: 1 and 2 workers", "",
            f"CPU: {cpu_name()}. Each fit ran {repeat} time(s) on a 1-worker and on a 2-worker embedded cluster (both "
            "open, the fits alternated); wall time: the median; speed-up: the median of the neighbouring fits' "
            "ratios. The two worker counts give the same fit (checked). Nelder-Mead evaluates one candidate (its "
-           "2 members) per batch, CMA-ES a generation of candidates per batch. A batch of two trivial tasks "
-           f"takes {latency * 1e3:.0f} ms on the 2-worker cluster (median of 30): what each batch pays besides "
-           "its members.", "",
+           "2 members) per batch, CMA-ES a generation of candidates per batch. Each batch goes to a member runner on "
+           "each worker (a dask actor, `beachsim.ensemble.runners`), not through the scheduler: a round of two "
+           f"trivial calls to them takes {runner_latency * 1e3:.1f} ms on the 2-worker cluster, a round of two "
+           f"trivial tasks {latency * 1e3:.0f} ms (medians of 30).", "",
            "",
            "Where a 2-worker fit's time goes (CPU seconds, medians over its fits, from /proc through psutil): the "
            "client process's main thread (the optimiser, validating each candidate's scene, the misfits: serial, the "
@@ -132,12 +149,15 @@ def run(quick: bool = False) -> str:
            "the workers) and the two workers (the beach runs). With 1 worker the scheduler has the second core to "
            "itself; with 2 it takes from them, so the 2-worker fit cannot take less than main + (workers + "
            "scheduler) / 2, and the last column, the 1-worker wall time over that floor, is the largest speed-up "
-           "this machine allows the fit.", "",
+           "this machine allows the fit. The same members take more CPU on 2 workers than on 1 (the column "
+           "\"members' CPU, 2 / 1 workers\"): two at once share the memory bus, the last-level cache and the "
+           "host, and the client's threads take turns with them on the two cores.", "",
            "| case | optimiser | beach runs | 1 worker, s | 2 workers, s | speed-up | client main thread, CPU s | "
-           "scheduler and comms, CPU s | workers, CPU s | largest possible speed-up | recovered |",
-           "|---|---|---|---|---|---|---|---|---|---|---|"]
-    out += [f"| {n} | {o} | {k} | {a:.1f} | {b:.1f} | {q:.2f}x | {m:.2f} | {x:.2f} | {w:.2f} | {f:.2f}x | {g} |"
-            for n, o, k, a, b, q, m, x, w, f, g in rows]
+           "scheduler and comms, CPU s | workers, CPU s | members' CPU, 2 / 1 workers | largest possible speed-up "
+           "| recovered |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    out += [f"| {n} | {o} | {k} | {a:.1f} | {b:.1f} | {q:.2f}x | {m:.2f} | {x:.2f} | {w:.2f} | {w / w1:.2f} | "
+            f"{f:.2f}x | {g} |" for n, o, k, a, b, q, m, x, w, w1, f, g in rows]
     return "\n".join(out) + "\n"
 
 

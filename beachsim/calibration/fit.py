@@ -70,6 +70,7 @@ from beachsim.calibration.misfit import Misfit
 from beachsim.calibration.parameters import CalibrationError, Parameter, check_parameters, with_values
 from beachsim.calibration.search import FATOL, OPTIMIZERS, cma_search, nelder_mead_search, stencil
 from beachsim.ensemble import member_seeds, open_client
+from beachsim.ensemble.runners import runner_pool
 
 #: how the standard errors are obtained (``calibrate(interval=)``, ``beachsim calibrate --interval``): the
 #: profile-likelihood interval (:func:`beachsim.calibration.profile.interval`), the curvature at the estimate,
@@ -151,8 +152,10 @@ class CalibrationResult:
 class _Evaluator:
     """Candidates -> misfits through dask, with a cache and a history."""
 
-    def __init__(self, client, config, params, misfit, seeds, processes=None, source="scene", resume=None):
+    def __init__(self, client, config, params, misfit, seeds, processes=None, source="scene", resume=None,
+                 runners=None):
         self.client, self.config, self.params, self.misfit = client, config, params, misfit
+        self.runners = runners  # the workers' member runners: batches without the scheduler
         self.processes, self.source, self.resume = processes, source, resume
         self.seeds = [int(s) for s in seeds]
         self.cache: dict[tuple, list] = {}
@@ -170,7 +173,7 @@ class _Evaluator:
         if todo:
             res = evaluate_candidates(self.client, self.config, [self._values(k) for k in todo], self.seeds,
                                       self.misfit.plan, processes=self.processes, source=self.source,
-                                      resume=self.resume)
+                                      resume=self.resume, runners=self.runners)
             self.n_runs += len(todo) * len(self.seeds)
             for k, r in zip(todo, res):
                 self.cache[k] = r
@@ -312,8 +315,8 @@ def calibrate(config: dict, observed, fit, *, members: int = 2, seed: int = 0, c
     d = len(params)
     if interval == "auto":
         interval = "profile" if d == 1 else "curvature"
-    with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c:
-        ev = _Evaluator(c, cfg, params, misfit, seeds, processes, source, resume)
+    with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c, runner_pool(c) as runners:
+        ev = _Evaluator(c, cfg, params, misfit, seeds, processes, source, resume, runners)
         design = _design(d, seed)
         mem = ev.members(design)
         misfit.set_noise(mem)

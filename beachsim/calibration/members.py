@@ -145,7 +145,8 @@ def reduce_run(ds, pebbles: dict, plan: Plan) -> dict:
 
 
 def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, plan: Plan, *,
-                        processes: dict | None = None, source: str = "scene", resume=None) -> list[list[dict]]:
+                        processes: dict | None = None, source: str = "scene", resume=None,
+                        runners=None) -> list[list[dict]]:
     """Run every candidate's members at once with :func:`beachsim.ensemble.evaluate` and reduce them.
 
     Parameters
@@ -167,6 +168,9 @@ def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, pla
     resume : path, optional
         A directory of finished members (``evaluate(..., resume=)``): those
         found there are not run again.
+    runners : RunnerPool, optional
+        The client's member runners (``evaluate(..., runners=)``): the batch
+        goes to them instead of the scheduler.
 
     Returns
     -------
@@ -182,7 +186,7 @@ def evaluate_candidates(client, config: dict, candidates: list[dict], seeds, pla
     members = [(candidate_overrides(v), s) for v in candidates for s in seeds]
     res = evaluate(member_scene(config), members, client=client, reduce=partial(reduce_run, plan=plan),
                    final_pebbles=True, processes=processes, name=source, resume=resume, members_per_task="auto",
-                   validate="workers")
+                   validate="workers", runners=runners)
     m = len(seeds)
     out = []
     for i, values in enumerate(candidates):

@@ -146,12 +146,16 @@ def open_client(scheduler: str | None = None, workers: int | None = None, *, cli
     # the scheduler always serves HTTP (the dashboard's server); on a free port of 127.0.0.1 (several
     # clusters may run on one machine), and without a dashboard nothing but its health check
     routes = {} if dashboard else {"distributed.scheduler.http.routes": ["distributed.http.health"]}
+    # the workers' sampling profiler (a thread that wakes every 10 ms) feeds only the dashboard's profile
+    # page: without a dashboard it is off (an idle worker took 4.0 % of a core with it, 2.7 % without; a
+    # calibration's batches are short enough for that to count, docs/performance.md)
+    routes["distributed.worker.profile.enabled"] = bool(dashboard)
     # processes, one thread each: numba kernels hold the GIL-free loop, but the
     # model's Python glue does not, and a crashed member must not take others down;
     # the cluster's own log lines (a worker restarted, a slow shutdown) are not the user's concern:
     # member failures are recorded in the store
     with contextlib.ExitStack() as stack:
-        with dask.config.set(routes):  # read as the scheduler starts: no other cluster is affected
+        with dask.config.set(routes):  # read as the cluster starts: no other cluster is affected
             cluster = stack.enter_context(LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK, protocol="tls://",
                 security=security, dashboard_address=f"{LOOPBACK}:0", scheduler_kwargs={"dashboard": dashboard},

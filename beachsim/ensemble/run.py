@@ -182,17 +182,47 @@ def task_groups(n: int, workers: int, per_task: int | str = 1) -> list[range]:
 
 
 def _submit_and_wait(client, tasks, total, done, progress, on_result=None, per_task: int | str = 1,
-                     **kw) -> list[MemberResult]:
+                     runners=None, **kw) -> list[MemberResult]:
     """Submit member tasks, report progress as they finish, and return results in the order of ``tasks``.
 
     ``on_result(n, result)`` is called on the driver as task ``n`` finishes; ``per_task`` groups members
-    into dask tasks (:func:`task_groups`).
+    into dask tasks (:func:`task_groups`). With ``runners`` (a :class:`beachsim.ensemble.runners.RunnerPool`
+    that is not broken) the groups go to its actors, one per worker, instead of the scheduler; a call that
+    fails marks the pool broken and its members run again as tasks.
     """
     require("ensemble", "distributed", what="an ensemble's members on dask")
     from distributed import as_completed
 
     if progress is not None:
         progress(done, total)
+    results: list[MemberResult | None] = [None] * len(tasks)
+
+    def got(g, rs):
+        nonlocal done
+        for n, r in zip(g, rs):
+            results[n] = r
+            if on_result is not None:
+                on_result(n, r)
+            done += 1
+            if progress is not None:
+                progress(done, total)
+
+    if runners is not None and not runners.broken and len(runners):
+        groups = task_groups(len(tasks), len(runners), per_task if per_task == "auto" else 1)
+        calls = runners.call([[tasks[n] for n in g] for g in groups], kw)
+        again = []
+        for g, call in zip(groups, calls):  # in order: the members are short and the groups alike
+            try:
+                got(g, call.result())
+            except Exception as e:  # noqa: BLE001 - its worker lost: the scheduler's retries take over
+                logger.warning("member runner failed (%s: %s); its members run as dask tasks", type(e).__name__, e)
+                runners.broken = True
+                again.extend(g)
+        if not again:
+            return results  # type: ignore[return-value]
+        redo = _submit_and_wait(client, [tasks[n] for n in again], total, done, None, per_task=per_task, **kw)
+        got(again, redo)
+        return results  # type: ignore[return-value]
     batch = uuid.uuid4().hex[:12]  # unique keys: dask must not reuse another batch's result
     workers = sum(client.nthreads().values()) if per_task == "auto" else 1
     groups = task_groups(len(tasks), workers, per_task)
@@ -207,22 +237,15 @@ def _submit_and_wait(client, tasks, total, done, progress, on_result=None, per_t
                                          pure=False, **kw))
     index = {f.key: k for k, f in enumerate(futures)}
     logger.debug("submitted %d member(s) in %d task(s) (batch %s)", len(tasks), len(futures), batch)
-    results: list[MemberResult | None] = [None] * len(tasks)
     try:
         for fut in as_completed(futures):
             g = groups[index[fut.key]]
             try:
-                got = fut.result()
-                got = [got] if len(g) == 1 else got
+                rs = fut.result()
+                rs = [rs] if len(g) == 1 else rs
             except Exception as e:  # noqa: BLE001 - e.g. KilledWorker: the member crashed every worker it ran on
-                got = [_lost(tasks[n], e, kw.get("store")) for n in g]
-            for n, r in zip(g, got):
-                results[n] = r
-                if on_result is not None:
-                    on_result(n, r)
-                done += 1
-                if progress is not None:
-                    progress(done, total)
+                rs = [_lost(tasks[n], e, kw.get("store")) for n in g]
+            got(g, rs)
     except BaseException:
         client.cancel(futures)
         raise
@@ -242,7 +265,7 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
              processes: dict | None = None, hooks: Sequence = (), progress: Callable | None = None,
              name: str | None = None, resume: str | os.PathLike | None = None, dashboard: bool = False,
              log: Callable[[str], None] | None = None, members_per_task: int | str = 1,
-             validate: str = "client") -> list[MemberResult]:
+             validate: str = "client", runners=None) -> list[MemberResult]:
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
@@ -296,6 +319,10 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         with the same ``load_scene``, so the same configuration; one invalid there fails with its
         ``ScenarioError`` message (status ``"failed"``). Only for a scene given as a mapping (the
         workers may not see the client's files).
+    runners : RunnerPool, optional
+        Member runners of ``client``'s workers (:func:`beachsim.ensemble.runners.runner_pool`): the
+        members go to them by direct calls instead of dask tasks (for many short batches: a calibration).
+        The same results; without dask's retries, so a failed call runs its members again as tasks.
 
     Returns
     -------
@@ -373,7 +400,7 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         with open_client(scheduler, workers, client=client, dashboard=dashboard, log=log) as c:
             got = _submit_and_wait(c, [tasks[n] for n in todo], len(tasks), len(tasks) - len(todo), progress,
                                    on_result=keep, per_task=members_per_task, reduce=reduce,
-                                   final_pebbles=final_pebbles)
+                                   final_pebbles=final_pebbles, runners=runners)
         for n, r in zip(todo, got):
             out[n] = r
     elif progress is not None:

@@ -107,3 +107,15 @@ def test_a_dashboard_when_asked_for_on_loopback(tmp_path):
         pids = [os.getpid(), *c.run(os.getpid).values()]
         assert set(_listening(pids)) == {"127.0.0.1"}
         assert c.scheduler.address.startswith("tls://127.0.0.1:")
+
+
+def _profiler_on():
+    import dask
+
+    return bool(dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_the_embedded_clusters_workers_run_no_sampling_profiler_without_a_dashboard(dask_client):
+    """Without a dashboard (its profile page is the profiler's only reader) the embedded cluster's workers run
+    no sampling profiler."""
+    assert set(dask_client.run(_profiler_on).values()) == {False}

@@ -88,3 +88,53 @@ def test_validation_on_the_workers_gives_the_same_members_bit_for_bit(dask_clien
 
 def _last_mean(ds):
     return ds.mean_length.isel(time=-1).values
+
+
+def test_member_runners_give_the_tasks_results_bit_for_bit(dask_client):
+    """``evaluate(runners=)`` (one actor per worker, no scheduler between batches) returns what dask tasks
+    return, bit for bit and in order, over several batches of one pool; a failed member fails alone."""
+    from beachsim.ensemble.runners import runner_pool
+
+    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]).config
+    members = [([f"transport.restoring_rate={k}"], s) for k in (2.0, 3.5, -1.0) for s in (5, 6)]
+    want = ensemble.evaluate(base, members[:4], client=dask_client, reduce=_last_mean, members_per_task="auto",
+                             validate="workers")
+    with runner_pool(dask_client) as pool:
+        assert len(pool) == len(dask_client.scheduler_info()["workers"]) and not pool.broken
+        for _ in range(2):
+            got = ensemble.evaluate(base, members, client=dask_client, reduce=_last_mean, members_per_task="auto",
+                                    validate="workers", runners=pool)
+            assert [r.status for r in got] == ["completed"] * 4 + ["failed"] * 2
+            for a, b in zip(got, want):
+                assert (a.member, a.seed) == (b.member, b.seed) and np.array_equal(a.value, b.value, equal_nan=True)
+        assert not pool.broken
+
+
+class _LostCall:
+    def result(self):
+        raise RuntimeError("the worker holding the actor was lost")
+
+
+class _LostRunner:
+    def run(self, tasks, kw):
+        return _LostCall()
+
+
+def test_a_failed_runner_call_runs_its_members_as_tasks_and_breaks_the_pool(dask_client):
+    """A runner call that fails (its worker lost) is not a failed member: its members run again as dask tasks
+    (with the scheduler's retries), the results are the tasks' own, and the pool is marked broken, so later
+    batches go to the scheduler."""
+    from beachsim.ensemble.runners import RunnerPool
+
+    members = [(SMALL_RUN, 5), (SMALL_RUN, 6), (SMALL_RUN, 7)]
+    want = ensemble.evaluate("combined", members, client=dask_client, reduce=_last_mean)
+    pool = RunnerPool([_LostRunner(), _LostRunner()])
+    seen = []
+    got = ensemble.evaluate("combined", members, client=dask_client, reduce=_last_mean, members_per_task="auto",
+                            runners=pool, progress=lambda d, t: seen.append(d))
+    assert pool.broken and [r.status for r in got] == ["completed"] * 3
+    assert all(np.array_equal(a.value, b.value, equal_nan=True) for a, b in zip(got, want))
+    assert seen[0] == 0 and seen[-1] == 3
+
+
+SMALL_RUN = ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]
