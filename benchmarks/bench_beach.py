@@ -152,6 +152,8 @@ def _compare(n, configs, repeat):
             out.append(dict(n=n, threads=threads, scheme=scheme, tau=tau, model=med(wm) * 1e9, yard=med(wy) * 1e9,
                             model_cpu=med(cm) * 1e9, yard_cpu=med(cy) * 1e9, general=med(wg) * 1e9,
                             general_cpu=med(cg) * 1e9,
+                            # each repeat's own ratio (its three steps run back to back, so both see the same host)
+                            paired_cpu=med(a / b for a, b in zip(cm, cy)), paired=med(a / b for a, b in zip(wm, wy)),
                             model_sub=(ab.substeps - s0) / max(ab.pairs - p0, 1), yard_sub=ysub / max(ypairs, 1),
                             step_ms=med(wm) * state.n * 1e3, floor=floors[(scheme, tau)]))
     finally:
@@ -464,7 +466,7 @@ def run(quick: bool = False) -> str:
         raise RuntimeError(f"yardstick pair step differs from pair_step_substepped: {mism} of {total} pairs with "
                            f"another sub-step count or status, largest relative difference {worst:.1e}")
     sizes = (10**4, 10**5) if quick else (10**4, 10**5, 10**6, 10**7)
-    repeats = {10**4: 61, 10**5: 21, 10**6: 9, 10**7: 3}
+    repeats = {10**4: 61, 10**5: 21, 10**6: 9, 10**7: 5}
     load0 = _load()
     rows = []
     for n in sizes:
@@ -487,8 +489,10 @@ def run(quick: bool = False) -> str:
              f"`pair_step_substepped` to {worst:.0e} relative with the same sub-step counts on {total} random "
              "pairs). ns per pebble-step: median over repeated steps of the wall time and, in brackets, of the "
              "process CPU time (summed over threads); ratio = fast path / yardstick of those medians, CPU time "
-             "first, wall time in brackets. With two threads the wall time is the figure to read: Linux books "
-             "the CPU time of a pool thread that never sleeps only at scheduler ticks (4 ms), so for steps of a "
+             "first, wall time in brackets; paired ratio = the median over the repeats of each repeat's own "
+             "ratio (a repeat runs the three steps back to back, so both see the same host, whose speed drifts "
+             "by up to 2x between repeats at 10^7, where a step takes about a second). With two threads the "
+             "wall time is the figure to read: Linux books the CPU time of a pool thread that never sleeps only at scheduler ticks (4 ms), so for steps of a "
              "few ms the CPU column is quantised.", "",
              "The last column is the arithmetic floor (`benchmarks.yardstick.primitive_floor`, measured in the "
              "same process on one thread, CPU time): one log and two normal draws (the transport half-steps; "
@@ -498,14 +502,15 @@ def run(quick: bool = False) -> str:
              "yardstick's CPU time over it (one thread only). What the yardstick spends above the floor is "
              "moving data (sort by cell, random-order gather, passes over memory).", "",
              "| N | threads | scheme | shape time | fast path ns | general path ns | yardstick ns | "
-             "ratio fast / yardstick CPU (wall) | step, ms | sub-steps per pair (model / yardstick) | "
-             "floor ns (yardstick / floor) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "ratio fast / yardstick CPU (wall) | paired ratio CPU (wall) | step, ms | "
+             "sub-steps per pair (model / yardstick) | floor ns (yardstick / floor) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['n']:.0e} | {r['threads']} | {r['scheme']} | {'on' if r['tau'] else 'off'} | "
                      f"{r['model']:.1f} ({r['model_cpu']:.0f}) | {r['general']:.1f} ({r['general_cpu']:.0f}) | "
                      f"{r['yard']:.1f} ({r['yard_cpu']:.0f}) | "
-                     f"{r['model_cpu'] / r['yard_cpu']:.2f} ({r['model'] / r['yard']:.2f}) | {r['step_ms']:.2f} | "
+                     f"{r['model_cpu'] / r['yard_cpu']:.2f} ({r['model'] / r['yard']:.2f}) | "
+                     f"{r['paired_cpu']:.2f} ({r['paired']:.2f}) | {r['step_ms']:.2f} | "
                      f"{r['model_sub']:.3f} / {r['yard_sub']:.3f} | " +
                      (f"{r['floor']['floor']:.0f} ({r['yard_cpu'] / r['floor']['floor']:.2f}) |" if r["threads"] == 1
                       else " |"))
@@ -515,8 +520,11 @@ def run(quick: bool = False) -> str:
     # one thread: CPU time (exact for the calling thread); two threads: wall time (Linux books a pool thread's
     # CPU time only at scheduler ticks, so for steps of a few ms its CPU time is quantised)
     worst_ratio = max(r["model_cpu"] / r["yard_cpu"] if r["threads"] == 1 else r["model"] / r["yard"] for r in rows)
+    worst_paired = max(r["paired_cpu"] if r["threads"] == 1 else r["paired"] for r in rows)
     lines += ["", f"Largest ratio fast path / yardstick (CPU time on one thread, wall time on two): "
-              f"{worst_ratio:.2f} (target of issue 27: 1.15, {'met' if worst_ratio <= 1.15 else 'not met'}). "
+              f"{worst_ratio:.2f} of the medians, {worst_paired:.2f} paired (target of issue 27: 1.15; "
+              f"{'met' if worst_ratio <= 1.15 else 'not met'} by the medians, "
+              f"{'met' if worst_paired <= 1.15 else 'not met'} paired). "
               f"General path / fast path: {min(r['general'] / r['model'] for r in rows):.2f}x to "
               f"{max(r['general'] / r['model'] for r in rows):.2f}x (wall)."]
     # flatness in N and thread scaling

@@ -160,7 +160,10 @@ def open_client(scheduler: str | None = None, workers: int | None = None, *, cli
                 n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK, protocol="tls://",
                 security=security, dashboard_address=f"{LOOPBACK}:0", scheduler_kwargs={"dashboard": dashboard},
                 worker_dashboard_address=None, silence_logs=logging.ERROR))
-        c = stack.enter_context(Client(cluster, security=security))
+        # straight to the workers for results and the member runners' calls (beachsim.ensemble.runners): they
+        # listen on this machine, and the scheduler need not relay (a round of two runner calls took 2.8 ms
+        # instead of 3.9-4.5 ms)
+        c = stack.enter_context(Client(cluster, security=security, direct_to_workers=True))
         logger.debug("embedded cluster: %d worker process(es) at %s", n, cluster.scheduler_address)
         if dashboard:
             say(f"dask dashboard: {c.dashboard_link} (plain HTTP on 127.0.0.1: other users of this machine "

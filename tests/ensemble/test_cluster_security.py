@@ -119,3 +119,9 @@ def test_the_embedded_clusters_workers_run_no_sampling_profiler_without_a_dashbo
     """Without a dashboard (its profile page is the profiler's only reader) the embedded cluster's workers run
     no sampling profiler."""
     assert set(dask_client.run(_profiler_on).values()) == {False}
+
+
+def test_the_embedded_clusters_client_talks_to_its_workers_directly(dask_client):
+    """The embedded cluster's client fetches results from, and calls the member runners on, its workers
+    directly (they listen on 127.0.0.1 with the cluster's certificate), not through the scheduler."""
+    assert dask_client.direct_to_workers is True
