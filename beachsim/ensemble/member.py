@@ -125,7 +125,9 @@ def with_seed(sc: Scene | None, seed) -> dict | None:
     validating each candidate once and not each of its members took half the client's time (9 ms a member).
     Validation does not depend on the seed beyond this check (the seed is drawn from only when the run starts).
     """
-    value = checked_seed(sc, seed)
+    if sc is None:
+        return None
+    value = checked_seed(sc.scene_kind, seed, str(sc.path or sc.name))
     if value is None:
         return None
     config = copy.deepcopy(sc.config)
@@ -133,13 +135,11 @@ def with_seed(sc: Scene | None, seed) -> dict | None:
     return config
 
 
-def checked_seed(sc: Scene | None, seed) -> int | None:
-    """``seed`` as the schema checks the seed key of ``sc``'s kind, or None (no scene, or a seed it refuses)."""
-    if sc is None:
-        return None
-    key = sc.scene_kind.seed_key
+def checked_seed(kind, seed, source: str) -> int | None:
+    """``seed`` as the schema checks the seed key of the scene kind ``kind``, or None (a seed it refuses)."""
+    key = kind.seed_key
     try:
-        return BASE_SCHEMA[key].check(int(seed), key, str(sc.path or sc.name))
+        return BASE_SCHEMA[key].check(int(seed), key, source)
     except (ConfigError, KeyError, TypeError, ValueError):
         return None
 

@@ -34,7 +34,7 @@ from beachsim.ensemble import store as st
 from beachsim.ensemble.cluster import open_client
 from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member, run_members, checked_seed, with_seed
 from beachsim.ensemble.plan import Plan, plan_ensemble
-from beachsim.scenes import Scene, load_scene
+from beachsim.scenes import Scene, kind_for, load_scene
 
 logger = logging.getLogger(__name__)
 
@@ -313,12 +313,11 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         task lost with its worker fails all its members.
     validate : {"client", "workers"}
         Where the members are validated. ``"client"`` (the default): all of them here, before anything
-        runs. ``"workers"`` (calibration: many candidates, each a few ms to validate, serial on the
-        client while the workers wait): the first member here (so a bad override key or value of the
-        batch's first member, or a bad scene, raises here as usual), every other member on its worker,
-        with the same ``load_scene``, so the same configuration; one invalid there fails with its
-        ``ScenarioError`` message (status ``"failed"``). Only for a scene given as a mapping (the
-        workers may not see the client's files).
+        runs. ``"workers"`` (calibration: many candidates, each 3-4 ms to validate, serial on the
+        client while the workers wait): here only the scene's kind and each member's seed; each member
+        on its worker, with the same ``load_scene``, so the same configuration. A member invalid there
+        (a bad override key or value) fails with its ``ScenarioError`` message (status ``"failed"``).
+        Only for a scene given as a mapping (the workers may not see the client's files).
     runners : RunnerPool, optional
         Member runners of ``client``'s workers (:func:`beachsim.ensemble.runners.runner_pool`): the
         members go to them by direct calls instead of dask tasks (for many short batches: a calibration).
@@ -356,20 +355,22 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     tasks = []
     packed, packed_hooks = pack_processes(dict(procs or {})), pack_processes(tuple(hooks))
     checked: dict[tuple, Scene] = {}  # overrides -> the scene validated with them (members differ by the seed)
+    # validate="workers": the scene's kind (a mapping that is no scene raises here); one that runs no
+    # ensembles is validated here in full, which refuses it
+    deferred = kind_for(base) if validate == "workers" else None
+    deferred = deferred if deferred is not None and deferred.ensembles else None
+    source = name or "scene"  # what load_scene calls a scene given as a mapping
     for n, (ovs, seed) in enumerate(members):
         if isinstance(ovs, str):
             raise ValueError(f"members[{n}]: the overrides must be a list of KEY=VALUE strings; got the string "
                              f"{ovs!r}")
-        config = with_seed(checked.get(tuple(ovs)), seed)
-        if config is None and validate == "workers" and checked:
-            # validated on its worker from the scene and its overrides; the seed checked here already
-            first = next(iter(checked.values()))
-            value = checked_seed(first, seed)
+        if deferred is not None:  # validated on its worker from the scene and its overrides; the seed here
+            value = checked_seed(deferred, seed, source)
             if value is not None:
-                tasks.append(MemberTask(case=0, member=n, config={**base, first.scene_kind.seed_key: value},
-                                        source=str(first.path or first.name), processes=packed, hooks=packed_hooks,
-                                        overrides=tuple(ovs)))
+                tasks.append(MemberTask(case=0, member=n, config={**base, deferred.seed_key: value}, source=source,
+                                        processes=packed, hooks=packed_hooks, overrides=tuple(ovs)))
                 continue
+        config = with_seed(checked.get(tuple(ovs)), seed)
         if config is None:  # the first member of these overrides (or a seed to be refused): the whole validation
             sc = load_scene(base, common + list(ovs), seed=int(seed), processes=procs, name=name)
             if not sc.scene_kind.ensembles:

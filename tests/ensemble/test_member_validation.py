@@ -64,8 +64,9 @@ def test_an_invalid_member_validated_on_its_worker_fails_alone_with_the_drivers_
 
 def test_validation_on_the_workers_gives_the_same_members_bit_for_bit(dask_client):
     """``evaluate(validate="workers")`` returns what ``validate="client"`` returns, bit for bit, member by member
-    (a member invalid on its worker failed with its message; the first member of the batch, invalid, raises
-    on the client before anything runs); it takes the scene as a mapping only, and ``validate`` is checked."""
+    (a member invalid on its worker failed with its message, the first of a batch too, while the client still
+    refuses a bad seed before anything runs); it takes the scene as a mapping only, and ``validate`` is
+    checked."""
     base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]).config
     members = [(["transport.restoring_rate=2.0"], 5), (["transport.restoring_rate=2.0"], 6),
                (["transport.restoring_rate=3.5"], 5), (["transport.restoring_rate=-1.0"], 6),
@@ -78,8 +79,11 @@ def test_validation_on_the_workers_gives_the_same_members_bit_for_bit(dask_clien
     assert "ScenarioError" in got[3].message and "transport.restoring_rate" in got[3].message
     for a, b in zip([r for r in got if r.ok], want):
         assert (a.seed, a.member >= b.member) == (b.seed, True) and np.array_equal(a.value, b.value, equal_nan=True)
-    with pytest.raises(ScenarioError, match="restoring_rate"):
-        ensemble.evaluate(base, members[3:], client=dask_client, reduce=reduce, validate="workers")
+    first_bad = ensemble.evaluate(base, members[3:], client=dask_client, reduce=reduce, validate="workers")
+    assert [r.status for r in first_bad] == ["failed", "completed"] and first_bad[0].message == got[3].message
+    assert np.array_equal(first_bad[1].value, got[4].value, equal_nan=True)
+    with pytest.raises(ScenarioError, match="seed"):
+        ensemble.evaluate(base, [members[0], (members[0][0], -1)], client=object(), validate="workers")
     with pytest.raises(ValueError, match="validate='workers' needs the scene as a mapping"):
         ensemble.evaluate("combined", members[:1], client=dask_client, validate="workers")
     with pytest.raises(ValueError, match="validate: 'driver' is not allowed; allowed: 'client', 'workers'"):
