@@ -53,7 +53,7 @@ def test_an_invalid_member_validated_on_its_worker_fails_alone_with_the_drivers_
     raised (``run_member`` returns it as a failed member; the others run)."""
     from beachsim.ensemble.member import run_member
 
-    base = load_scene("combined", ["initial.count=50", "time.t_end=0.05"]).config
+    base = load_scene("combined", ["initial.count=50", "time.t_end=0.05", "output.snapshot_times=[]"]).config
     bad = MemberTask(case=0, member=1, config={**base, "seed": 4}, overrides=("transport.restoring_rate=-1.0",))
     with pytest.raises(ScenarioError) as want:
         load_scene(base, ["transport.restoring_rate=-1.0"], seed=4)
@@ -67,7 +67,7 @@ def test_validation_on_the_workers_gives_the_same_members_bit_for_bit(dask_clien
     (a member invalid on its worker failed with its message, the first of a batch too, while the client still
     refuses a bad seed before anything runs); it takes the scene as a mapping only, and ``validate`` is
     checked."""
-    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]).config
+    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]).config
     members = [(["transport.restoring_rate=2.0"], 5), (["transport.restoring_rate=2.0"], 6),
                (["transport.restoring_rate=3.5"], 5), (["transport.restoring_rate=-1.0"], 6),
                (["transport.restoring_rate=3.5"], 6)]
@@ -99,7 +99,7 @@ def test_member_runners_give_the_tasks_results_bit_for_bit(dask_client):
     return, bit for bit and in order, over several batches of one pool; a failed member fails alone."""
     from beachsim.ensemble.runners import runner_pool
 
-    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]).config
+    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]).config
     members = [([f"transport.restoring_rate={k}"], s) for k in (2.0, 3.5, -1.0) for s in (5, 6)]
     want = ensemble.evaluate(base, members[:4], client=dask_client, reduce=_last_mean, members_per_task="auto",
                              validate="workers")
@@ -141,4 +141,4 @@ def test_a_failed_runner_call_runs_its_members_as_tasks_and_breaks_the_pool(dask
     assert seen[0] == 0 and seen[-1] == 3
 
 
-SMALL_RUN = ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1"]
+SMALL_RUN = ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]
