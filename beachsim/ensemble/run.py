@@ -32,7 +32,8 @@ from beachsim.config.extras import require
 from beachsim.config.keys import ConfigError
 from beachsim.ensemble import store as st
 from beachsim.ensemble.cluster import open_client
-from beachsim.ensemble.member import MemberResult, MemberTask, pack_processes, run_member, run_members, checked_seed, with_seed
+from beachsim.ensemble.member import (MemberResult, MemberTask, checked_seed, pack_processes, run_member, run_members,
+                                      with_seed)
 from beachsim.ensemble.plan import Plan, plan_ensemble
 from beachsim.scenes import Scene, kind_for, load_scene
 

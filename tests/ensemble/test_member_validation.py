@@ -10,6 +10,9 @@ from beachsim.ensemble.member import MemberTask, member_config
 from beachsim.ensemble.member import with_seed as _with_seed
 from beachsim.scenes import ScenarioError, load_scene
 
+#: a small, quick member of the shipped scene (no snapshot past its end)
+SMALL_RUN = ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]
+
 
 @pytest.mark.parametrize("name, overrides", [("combined", ["transport.restoring_rate=3.0"]), ("chesil_year", []),
                                              ("chesil_longshore", ["initial.count=100"])])
@@ -28,8 +31,9 @@ def test_an_invalid_seed_of_a_later_member_is_refused_as_before(seed):
         ensemble.evaluate("combined", [(["initial.count=50"], 3), (["initial.count=50"], seed)], client=object())
 
 
-@pytest.mark.parametrize("name, overrides", [("combined", ["transport.restoring_rate=3.0"]),
-                                             ("chesil_longshore", ["initial.count=100", "transport.restoring_rate=2.5"])])
+@pytest.mark.parametrize("name, overrides", [
+    ("combined", ["transport.restoring_rate=3.0"]),
+    ("chesil_longshore", ["initial.count=100", "transport.restoring_rate=2.5"])])
 def test_a_member_validated_on_its_worker_has_the_drivers_configuration(name, overrides):
     """``member_config`` of a task carrying the scene and its overrides (``evaluate(validate="workers")``) is
     ``load_scene(scene, overrides, seed=seed).config``, with and without the worker's cache of validated
@@ -67,7 +71,7 @@ def test_validation_on_the_workers_gives_the_same_members_bit_for_bit(dask_clien
     (a member invalid on its worker failed with its message, the first of a batch too, while the client still
     refuses a bad seed before anything runs); it takes the scene as a mapping only, and ``validate`` is
     checked."""
-    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]).config
+    base = load_scene("combined", SMALL_RUN).config
     members = [(["transport.restoring_rate=2.0"], 5), (["transport.restoring_rate=2.0"], 6),
                (["transport.restoring_rate=3.5"], 5), (["transport.restoring_rate=-1.0"], 6),
                (["transport.restoring_rate=3.5"], 6)]
@@ -99,7 +103,7 @@ def test_member_runners_give_the_tasks_results_bit_for_bit(dask_client):
     return, bit for bit and in order, over several batches of one pool; a failed member fails alone."""
     from beachsim.ensemble.runners import runner_pool
 
-    base = load_scene("combined", ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]).config
+    base = load_scene("combined", SMALL_RUN).config
     members = [([f"transport.restoring_rate={k}"], s) for k in (2.0, 3.5, -1.0) for s in (5, 6)]
     want = ensemble.evaluate(base, members[:4], client=dask_client, reduce=_last_mean, members_per_task="auto",
                              validate="workers")
@@ -140,5 +144,3 @@ def test_a_failed_runner_call_runs_its_members_as_tasks_and_breaks_the_pool(dask
     assert all(np.array_equal(a.value, b.value, equal_nan=True) for a, b in zip(got, want))
     assert seen[0] == 0 and seen[-1] == 3
 
-
-SMALL_RUN = ["initial.count=300", "domain.n_cells=6", "time.t_end=0.1", "output.snapshot_times=[]"]
