@@ -8,9 +8,9 @@ scene :func:`member_scene` (output only at t = 0 and t_end: outputs observe,
 they do not change the run) with the candidate's values as ``--set``
 overrides (:func:`candidate_overrides`, exact: ``repr`` of a float reads
 back bit for bit) and its seed, validated on its worker (``evaluate(validate="workers")``;
-:func:`beachsim.calibration.calibrate` validated the scene and the fitted keys first). On the worker :func:`reduce_run` reduces
-the member to the model's counterpart of each observation (:class:`Plan`),
-reading its final pebbles.
+:func:`beachsim.calibration.calibrate` validated the scene and the fitted keys first). On the
+worker :func:`reduce_run` reduces the member to the model's counterpart of each observation
+(:class:`Plan`), reading its final pebbles.
 """
 from __future__ import annotations
 

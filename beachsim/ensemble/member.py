@@ -163,7 +163,9 @@ def member_config(task: MemberTask, processes: dict, cache: dict | None = None) 
         config = with_seed(cache.get(key), seed)
         if config is not None:
             return config
-    with warnings.catch_warnings():  # the driver validated the first member and showed its warnings once
+    # a worker's warnings reach no user: the caller shows the scene's (calibrate validates it before its
+    # first batch), and an error fails the member with its message
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConfigWarning)
         sc = load_scene(task.config, list(task.overrides), processes=processes, name=task.source)
     if key is not None:

@@ -317,8 +317,9 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
         runs. ``"workers"`` (calibration: many candidates, each 3-4 ms to validate, serial on the
         client while the workers wait): here only the scene's kind and each member's seed; each member
         on its worker, with the same ``load_scene``, so the same configuration. A member invalid there
-        (a bad override key or value) fails with its ``ScenarioError`` message (status ``"failed"``).
-        Only for a scene given as a mapping (the workers may not see the client's files).
+        (a bad override key or value) fails with its ``ScenarioError`` message (status ``"failed"``);
+        its ``ConfigWarning``s are not shown (validate the scene first to see the scene's own). Only for
+        a scene given as a mapping (the workers may not see the client's files).
     runners : RunnerPool, optional
         Member runners of ``client``'s workers (:func:`beachsim.ensemble.runners.runner_pool`): the
         members go to them by direct calls instead of dask tasks (for many short batches: a calibration).
