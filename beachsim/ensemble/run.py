@@ -209,7 +209,7 @@ def _submit_and_wait(client, tasks, total, done, progress, on_result=None, per_t
                 progress(done, total)
 
     if runners is not None and not runners.broken and len(runners):
-        groups = task_groups(len(tasks), len(runners), per_task if per_task == "auto" else 1)
+        groups = task_groups(len(tasks), len(runners), per_task)
         calls = runners.call([[tasks[n] for n in g] for g in groups], kw)
         again = []
         for g, call in zip(groups, calls):  # in order: the members are short and the groups alike
@@ -270,7 +270,8 @@ def evaluate(scene, members: Sequence[tuple[Iterable[str], int]], *, client=None
     """Evaluate a list of members, each ``(overrides, seed)``, on a dask client.
 
     Every member is validated first (``load_scene(scene, overrides,
-    seed=seed)``; an invalid one raises before anything runs), then run as
+    seed=seed)``; an invalid one raises before anything runs; ``validate="workers"``
+    validates each on its worker instead), then run as
     ``beachsim run SCENE --set <overrides> --seed <seed>`` would run it, but
     in memory on a worker.
 

@@ -2,11 +2,11 @@
 
 A calibration sends a few dozen batches of 2-12 members of 10-30 ms each.
 Through dask tasks, each batch pays the scheduler: on this project's 2-core
-machine a round of two trivial tasks takes 15-20 ms, and each task about 5 ms
+machine a round of two trivial tasks takes 13-18 ms, and each task about 5 ms
 of the client's CPU, taken from the cores the members run on. A dask
 *actor* on each worker (:class:`MemberRunner`) takes a batch's share of
-members by a direct call from the client to that worker: 4 ms for the same
-round, no scheduler work. :func:`runner_pool` opens one per worker for the
+members by a direct call from the client to that worker: 2.0-4.5 ms for the
+same round (``bench_calibration``), no scheduler work. :func:`runner_pool` opens one per worker for the
 length of a ``with`` block; :func:`beachsim.ensemble.evaluate` uses it when
 given as ``runners=``.
 

@@ -109,6 +109,8 @@ def test_member_runners_give_the_tasks_results_bit_for_bit(dask_client):
                              validate="workers")
     with runner_pool(dask_client) as pool:
         assert len(pool) == len(dask_client.scheduler_info()["workers"]) and not pool.broken
+        calls, call = [], pool.call
+        pool.call = lambda groups, kw: calls.append([len(g) for g in groups]) or call(groups, kw)
         for _ in range(2):
             got = ensemble.evaluate(base, members, client=dask_client, reduce=_last_mean, members_per_task="auto",
                                     validate="workers", runners=pool)
@@ -116,6 +118,7 @@ def test_member_runners_give_the_tasks_results_bit_for_bit(dask_client):
             for a, b in zip(got, want):
                 assert (a.member, a.seed) == (b.member, b.seed) and np.array_equal(a.value, b.value, equal_nan=True)
         assert not pool.broken
+        assert calls == [[3, 3], [3, 3]]  # each batch went to the runners, one group per worker
 
 
 class _LostCall:
